@@ -20,4 +20,6 @@ pub mod mission;
 pub mod report;
 pub mod scenarios;
 pub mod stats;
+pub mod supervision;
+pub mod store;
 pub mod vehicle;

@@ -79,3 +79,32 @@ impl<'a> Environment<'a> {
         }
     }
 }
+
+/// A field plus a uniform correction: what a glider's dead reckoning showed the field to miss.
+pub struct CurrentWithOffset<'a> {
+    pub field: &'a dyn CurrentField,
+    pub offset: Current,
+}
+
+impl CurrentField for CurrentWithOffset<'_> {
+    fn current_at(&self, time_s: f64, depth_m: f64, position: GeoPoint) -> Current {
+        let c = self.field.current_at(time_s, depth_m, position);
+        Current {
+            east_mps: c.east_mps + self.offset.east_mps,
+            north_mps: c.north_mps + self.offset.north_mps,
+        }
+    }
+
+    fn depth_levels_m(&self) -> &[f64] {
+        self.field.depth_levels_m()
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "{} + ({:.3}, {:.3}) m/s east/north from the glider's fixes",
+            self.field.describe(),
+            self.offset.east_mps,
+            self.offset.north_mps
+        )
+    }
+}

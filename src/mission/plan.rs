@@ -844,6 +844,20 @@ pub struct ResolvedPlan {
     pub limits: Limits,
 }
 
+impl ResolvedPlan {
+    /// The same plan with every payload power multiplied by `factor` (the observed
+    /// consumption of a glider in operation against the model's).
+    pub fn with_payload_power_scaled(&self, factor: f64) -> ResolvedPlan {
+        let mut plan = self.clone();
+        for payload in &mut plan.payloads {
+            for w in &mut payload.sensors_w {
+                *w *= factor;
+            }
+        }
+        plan
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,6 +5,7 @@
 //! turning radius and what each phase costs in power. Supporting another glider (Slocum,
 //! Seaglider) means another implementation of this trait and nothing else.
 
+pub mod calibrated;
 pub mod energy;
 pub mod flight;
 pub mod seaexplorer;

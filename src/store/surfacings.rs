@@ -1,0 +1,112 @@
+//! Surfacing reports, stored once each (a retransmission finds the first copy) and read back in
+//! time order whatever order they arrived in.
+
+use super::{Store, StoreError, with_pool};
+use crate::store::forecasts::ForecastRow;
+
+#[derive(Debug, Clone, sqlx::FromRow)]
+pub struct SurfacingRow {
+    pub id: String,
+    pub glider_id: String,
+    pub mission_id: String,
+    /// Identifies a report across retransmissions: a hash of what the glider measured.
+    pub report_key: String,
+    pub time_s: f64,
+    pub dive: i64,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// The report as posted, normalised, as JSON.
+    pub report: String,
+    /// Why the report is not used for the current estimate, if it is not.
+    pub flag: Option<String>,
+    /// The forecast given as the answer.
+    pub forecast_id: Option<String>,
+    pub received_at: String,
+}
+
+const COLUMNS: &str = "id, glider_id, mission_id, report_key, time_s, dive, lat_deg, lon_deg, report, flag, forecast_id, received_at";
+
+/// What happened to a surfacing that was offered for storage.
+#[derive(Debug, Clone)]
+pub enum Recorded {
+    /// Stored with its forecast.
+    Stored,
+    /// The same report was already stored (a retransmission): its first copy.
+    Duplicate(SurfacingRow),
+    /// The mission changed since the forecast was computed: compute again.
+    Stale,
+}
+
+impl Store {
+    pub async fn surfacing_by_key(
+        &self,
+        glider_id: &str,
+        report_key: &str,
+    ) -> Result<Option<SurfacingRow>, StoreError> {
+        let row = with_pool!(self, p => sqlx::query_as::<_, SurfacingRow>(&format!(
+            "SELECT {COLUMNS} FROM surfacings WHERE glider_id = $1 AND report_key = $2"
+        ))
+        .bind(glider_id).bind(report_key).fetch_optional(p).await)?;
+        Ok(row)
+    }
+
+    /// A mission's surfacings in time order.
+    pub async fn surfacings(&self, mission_id: &str) -> Result<Vec<SurfacingRow>, StoreError> {
+        let rows = with_pool!(self, p => sqlx::query_as::<_, SurfacingRow>(&format!(
+            "SELECT {COLUMNS} FROM surfacings WHERE mission_id = $1 ORDER BY time_s, received_at, id"
+        ))
+        .bind(mission_id).fetch_all(p).await)?;
+        Ok(rows)
+    }
+
+    /// Stores a surfacing and the forecast answering it in one transaction, if the mission is
+    /// still at `expected_revision` and the report is new.
+    pub async fn record_surfacing(
+        &self,
+        expected_revision: i64,
+        surfacing: &SurfacingRow,
+        forecast: &ForecastRow,
+    ) -> Result<Recorded, StoreError> {
+        // The first statement writes, so that an SQLite transaction takes the write lock at once
+        // and never has to upgrade a read lock (which fails instead of waiting).
+        let outcome = with_pool!(self, p => {
+            let mut tx = p.begin().await?;
+            let bumped = sqlx::query("UPDATE missions SET revision = revision + 1, updated_at = $3 WHERE id = $1 AND revision = $2")
+                .bind(&surfacing.mission_id).bind(expected_revision).bind(&surfacing.received_at)
+                .execute(&mut *tx).await?.rows_affected();
+            let inserted = sqlx::query(&format!(
+                "INSERT INTO surfacings ({COLUMNS}) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12) ON CONFLICT (glider_id, report_key) DO NOTHING"
+            ))
+            .bind(&surfacing.id).bind(&surfacing.glider_id).bind(&surfacing.mission_id)
+            .bind(&surfacing.report_key).bind(surfacing.time_s).bind(surfacing.dive)
+            .bind(surfacing.lat_deg).bind(surfacing.lon_deg).bind(&surfacing.report)
+            .bind(&surfacing.flag).bind(&surfacing.forecast_id).bind(&surfacing.received_at)
+            .execute(&mut *tx).await?.rows_affected();
+            if inserted == 0 {
+                tx.rollback().await?;
+                Ok::<Option<bool>, sqlx::Error>(None)
+            } else if bumped == 0 {
+                tx.rollback().await?;
+                Ok(Some(false))
+            } else {
+                crate::store::forecasts::insert_forecast!(&mut *tx, forecast).await?;
+                tx.commit().await?;
+                Ok(Some(true))
+            }
+        })?;
+        match outcome {
+            Some(true) => Ok(Recorded::Stored),
+            Some(false) => Ok(Recorded::Stale),
+            None => {
+                let first = self
+                    .surfacing_by_key(&surfacing.glider_id, &surfacing.report_key)
+                    .await?;
+                match first {
+                    Some(row) => Ok(Recorded::Duplicate(row)),
+                    // Cannot happen: the conflict was on this very key.
+                    None => Ok(Recorded::Stale),
+                }
+            }
+        }
+    }
+}
