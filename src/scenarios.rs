@@ -49,3 +49,16 @@ pub fn sea041_variants() -> Vec<(String, MissionPlan)> {
         ("+4 sensors".to_string(), payload),
     ]
 }
+
+/// The SEA041-like plan flown `times` over in a row (about 11.6 days each): a long mission for
+/// the service's load benchmark and the replay.
+pub fn sea041_repeated(times: usize) -> MissionPlan {
+    let mut plan = sea041();
+    let legs = plan.segments.clone();
+    for _ in 1..times.max(1) {
+        plan.segments.extend(legs.iter().cloned());
+    }
+    plan.name = format!("{} ×{}", plan.name, times.max(1));
+    plan.limits.max_duration_days = plan.limits.max_duration_days.max(15.0 * times as f64);
+    plan
+}

@@ -14,12 +14,12 @@
 //! can be recomputed from what is stored.
 
 use crate::dive::NoSteps;
-use crate::env::{Bathymetry, Current, CurrentField, CurrentWithOffset, Environment};
 use crate::env::analytic::UniformCurrent;
+use crate::env::{Bathymetry, Current, CurrentField, CurrentWithOffset, Environment};
 use crate::geo::{GeoPoint, LocalFrame, distance_and_bearing, ned_between, offset_ned};
 use crate::mission::{
-    MissionState, ResolvedPlan, StopReason, SurfacingReport, compensated_heading_deg,
-    run_mission, run_mission_cycles,
+    MissionState, ResolvedPlan, StopReason, SurfacingReport, compensated_heading_deg, run_mission,
+    run_mission_cycles,
 };
 use crate::vehicle::Vehicle;
 use crate::vehicle::calibrated::ConsumptionScaled;
@@ -267,7 +267,11 @@ fn closest_approach_m(a: GeoPoint, b: GeoPoint, p: GeoPoint) -> f64 {
 
 /// Mean of the field over a cycle's track and the profile's depths: what the dead reckoning of
 /// that cycle would have seen had the field been right.
-pub fn field_mean_over_cycle(field: &dyn CurrentField, track: &CycleTrack, depth_m: f64) -> Current {
+pub fn field_mean_over_cycle(
+    field: &dyn CurrentField,
+    track: &CycleTrack,
+    depth_m: f64,
+) -> Current {
     const ALONG: usize = 5;
     const DEPTHS: usize = 11;
     let (north_m, east_m) = ned_between(track.start, track.end);
@@ -437,7 +441,6 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
         Some(1),
     );
     let mut next_model = model.clone();
-    let heading_deg = one.surfacings.first().map(|s| s.commanded_heading_deg);
     next_model.next_cycle = one.surfacings.first().map(|s| {
         // Arrival to arrival at the surface, as the glider's reports are timed.
         let duration_s = s.time_s - fix.time_s;
@@ -472,9 +475,8 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
             distance_to_target_m: distance_m,
             bearing_deg,
             heading_deg: heading.unwrap_or(bearing_deg),
-            compensation_deg: heading.map_or(0.0, |h| {
-                crate::geo::heading_difference_deg(bearing_deg, h)
-            }),
+            compensation_deg: heading
+                .map_or(0.0, |h| crate::geo::heading_difference_deg(bearing_deg, h)),
             solvable: heading.is_some(),
         }
     });
@@ -516,7 +518,11 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
                 message: format!(
                     "the battery will cross {} % {} (at {}), before the end of the mission",
                     plan.limits.critical_battery_percent,
-                    if t <= fix.time_s { "now" } else { "in the forecast" },
+                    if t <= fix.time_s {
+                        "now"
+                    } else {
+                        "in the forecast"
+                    },
                     crate::report::rfc3339(t)
                 ),
             });
@@ -591,12 +597,14 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
         fix.position.lon_deg,
         percent_left(fix.energy_used_j),
     ])
-    .chain(
-        result
-            .surfacings
-            .iter()
-            .map(|r| [r.time_s, r.position.lat_deg, r.position.lon_deg, r.energy_left_percent]),
-    )
+    .chain(result.surfacings.iter().map(|r| {
+        [
+            r.time_s,
+            r.position.lat_deg,
+            r.position.lon_deg,
+            r.energy_left_percent,
+        ]
+    }))
     .collect();
 
     Ok(Forecast {

@@ -1,10 +1,10 @@
 //! The internal model against a "truth": a mission flown through a current and with a
 //! consumption the model does not know, replayed into the model surfacing by surfacing.
 
+use glidepath::dive::NoSteps;
 use glidepath::env::analytic::{DeepOcean, UniformCurrent};
 use glidepath::env::{Current, Environment};
 use glidepath::mission::{MissionResult, MissionState, run_mission};
-use glidepath::dive::NoSteps;
 use glidepath::scenarios;
 use glidepath::supervision::{Fix, ForecastInputs, ModelState, forecast};
 use glidepath::vehicle::calibrated::ConsumptionScaled;
@@ -12,8 +12,13 @@ use glidepath::vehicle::seaexplorer::SeaExplorer;
 
 fn truth(factor: f64, current: Current) -> (glidepath::mission::ResolvedPlan, MissionResult) {
     let vehicle = SeaExplorer::default_config();
-    let plan = scenarios::nice_calvi().validate(&vehicle, "nice-calvi").unwrap();
-    let scaled = ConsumptionScaled { inner: &vehicle, factor };
+    let plan = scenarios::nice_calvi()
+        .validate(&vehicle, "nice-calvi")
+        .unwrap();
+    let scaled = ConsumptionScaled {
+        inner: &vehicle,
+        factor,
+    };
     let field = UniformCurrent(current);
     let result = run_mission(
         &plan.with_payload_power_scaled(factor),
@@ -27,12 +32,20 @@ fn truth(factor: f64, current: Current) -> (glidepath::mission::ResolvedPlan, Mi
 
 #[test]
 fn forecasts_converge_on_the_truth_after_a_few_surfacings() {
-    let current = Current { east_mps: -0.05, north_mps: 0.07 };
+    let current = Current {
+        east_mps: -0.05,
+        north_mps: 0.07,
+    };
     let (plan, truth) = truth(1.3, current);
     assert_eq!(truth.metrics.stop_reason.to_string(), "plan complete");
     let vehicle = SeaExplorer::default_config();
     let still = UniformCurrent(Current::ZERO);
-    let inputs = ForecastInputs { plan: &plan, vehicle: &vehicle, currents: &still, bathymetry: &DeepOcean };
+    let inputs = ForecastInputs {
+        plan: &plan,
+        vehicle: &vehicle,
+        currents: &still,
+        bathymetry: &DeepOcean,
+    };
     let capacity = plan.battery_energy_j;
     let mut model = ModelState::default();
     let launch = Fix {
@@ -79,11 +92,17 @@ fn forecasts_converge_on_the_truth_after_a_few_surfacings() {
     }
     let f = last.unwrap();
     let c = f.current_estimate.unwrap();
-    assert!((c.east_mps - current.east_mps).abs() < 0.01 && (c.north_mps - current.north_mps).abs() < 0.01, "{c:?}");
+    assert!(
+        (c.east_mps - current.east_mps).abs() < 0.01
+            && (c.north_mps - current.north_mps).abs() < 0.01,
+        "{c:?}"
+    );
     assert!((f.energy_factor - 1.3).abs() < 0.01, "{}", f.energy_factor);
     let time_err = (f.end.time_s - end_time).abs();
     let energy_err = (f.end.energy_left_percent - end_energy).abs();
-    eprintln!("open loop: end {open_time_err:.0} s, energy {open_energy_err:.2} %; after 8: {time_err:.0} s, {energy_err:.2} %");
+    eprintln!(
+        "open loop: end {open_time_err:.0} s, energy {open_energy_err:.2} %; after 8: {time_err:.0} s, {energy_err:.2} %"
+    );
     assert!(time_err < open_time_err / 5.0);
     assert!(energy_err < open_energy_err / 5.0);
 }

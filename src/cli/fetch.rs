@@ -47,10 +47,7 @@ pub fn fetch(url: &str, out: Option<&Path>, cache: Option<&Path>) -> Result<()> 
     if !(url.starts_with("http://") || url.starts_with("https://")) {
         bail!("'{url}' is not an http:// or https:// URL");
     }
-    // One TLS provider for the whole program (ring, as the database driver uses).
-    #[allow(deprecated)]
-    // ring lacks post-quantum key exchange; it is what the database driver uses
-    let _ = rustls::crypto::ring::default_provider().install_default();
+    glidepath::service::install_crypto_provider();
     let target = match out {
         Some(p) => p.to_path_buf(),
         None => cache_dir(cache).join(cache_name(url)),

@@ -2,7 +2,9 @@
 
 pub mod alloc;
 mod bench;
+mod client;
 mod fetch;
+mod service;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Parser, Subcommand};
@@ -86,6 +88,35 @@ enum Command {
     Data {
         #[command(subcommand)]
         command: DataCommand,
+    },
+    /// Run the supervision service (HTTP API; SQLite by default, PostgreSQL by URL).
+    Serve {
+        /// Configuration file (see config/glidepath.example.toml); GLIDEPATH_… variables
+        /// override it.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Address to listen on, e.g. 127.0.0.1:8080 (overrides the configuration).
+        #[arg(long)]
+        listen: Option<String>,
+        /// `sqlite:PATH` or `postgres://…` (overrides the configuration).
+        #[arg(long)]
+        database_url: Option<String>,
+    },
+    /// Manage the service's API tokens directly in its database.
+    Token {
+        #[command(subcommand)]
+        command: service::TokenCommand,
+    },
+    /// Talk to a running service: post surfacings, read forecasts, replay, load-test.
+    Client {
+        #[command(subcommand)]
+        command: client::ClientCommand,
+    },
+    /// Print (or write) the service's OpenAPI document.
+    Openapi {
+        /// Write it here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Run the benchmark scenarios and print one JSON object per line.
     Bench {
@@ -223,6 +254,14 @@ fn run(cli: Cli) -> Result<()> {
         } => calibrate(&dirs, edge_s, json, vehicle.as_deref()),
         Command::Data { command } => data(command),
         Command::Bench { repeats, filter } => bench::run(repeats.max(1), filter.as_deref()),
+        Command::Serve {
+            config,
+            listen,
+            database_url,
+        } => service::serve(config.as_deref(), listen, database_url),
+        Command::Token { command } => service::token(command),
+        Command::Client { command } => client::run(command),
+        Command::Openapi { out } => service::openapi(out.as_deref()),
     }
 }
 

@@ -73,4 +73,22 @@ impl Store {
         .bind(kind).bind(time_s).bind(lat_deg).bind(lon_deg).fetch_optional(p).await)?;
         Ok(row)
     }
+
+    /// Marks a dataset ready with where it is and what it covers.
+    pub async fn dataset_ready(&self, d: &DatasetRow) -> Result<(), StoreError> {
+        with_pool!(self, p => sqlx::query(
+            "UPDATE datasets SET status = 'ready', local_path = $2, valid_from_s = $3, valid_to_s = $4, \
+             lat_min_deg = $5, lat_max_deg = $6, lon_min_deg = $7, lon_max_deg = $8, error = NULL WHERE id = $1"
+        )
+        .bind(&d.id).bind(&d.local_path).bind(d.valid_from_s).bind(d.valid_to_s)
+        .bind(d.lat_min_deg).bind(d.lat_max_deg).bind(d.lon_min_deg).bind(d.lon_max_deg)
+        .execute(p).await.map(|_| ()))?;
+        Ok(())
+    }
+
+    pub async fn dataset_failed(&self, id: &str, error: &str) -> Result<(), StoreError> {
+        with_pool!(self, p => sqlx::query("UPDATE datasets SET status = 'failed', error = $2 WHERE id = $1")
+            .bind(id).bind(error).execute(p).await.map(|_| ()))?;
+        Ok(())
+    }
 }

@@ -16,7 +16,8 @@ pub struct ForecastRow {
     pub body: String,
 }
 
-const COLUMNS: &str = "id, mission_id, trigger, surfacing_id, job_id, plan_version, created_at, body";
+const COLUMNS: &str =
+    "id, mission_id, trigger, surfacing_id, job_id, plan_version, created_at, body";
 
 /// The insert of a forecast, on any executor of either backend (a pool or a transaction).
 macro_rules! insert_forecast {
@@ -43,6 +44,27 @@ impl Store {
         Ok(())
     }
 
+    /// Stores a forecast if the mission is still at `expected_revision` (nothing changed it
+    /// since the forecast's inputs were read); `false` when it was.
+    pub async fn record_forecast(
+        &self,
+        mission_id: &str,
+        expected_revision: i64,
+        f: &ForecastRow,
+    ) -> Result<bool, StoreError> {
+        let stored = with_pool!(self, p => {
+            let mut tx = p.begin().await?;
+            let n = sqlx::query("UPDATE missions SET revision = revision + 1 WHERE id = $1 AND revision = $2")
+                .bind(mission_id).bind(expected_revision).execute(&mut *tx).await?.rows_affected();
+            if n == 1 {
+                insert_forecast!(&mut *tx, f).await?;
+                tx.commit().await?;
+            }
+            Ok::<bool, sqlx::Error>(n == 1)
+        })?;
+        Ok(stored)
+    }
+
     pub async fn forecast(&self, id: &str) -> Result<Option<ForecastRow>, StoreError> {
         let row = with_pool!(self, p => sqlx::query_as::<_, ForecastRow>(&format!("SELECT {COLUMNS} FROM forecasts WHERE id = $1"))
             .bind(id).fetch_optional(p).await)?;
@@ -50,7 +72,10 @@ impl Store {
     }
 
     /// The newest forecast of a mission.
-    pub async fn latest_forecast(&self, mission_id: &str) -> Result<Option<ForecastRow>, StoreError> {
+    pub async fn latest_forecast(
+        &self,
+        mission_id: &str,
+    ) -> Result<Option<ForecastRow>, StoreError> {
         let row = with_pool!(self, p => sqlx::query_as::<_, ForecastRow>(&format!(
             "SELECT {COLUMNS} FROM forecasts WHERE mission_id = $1 ORDER BY created_at DESC, id DESC LIMIT 1"
         )).bind(mission_id).fetch_optional(p).await)?;

@@ -28,7 +28,12 @@ pub struct JobRow {
 const COLUMNS: &str = "id, kind, state, payload, result, error, attempts, claimed_by, cancel, created_at, started_at, finished_at";
 
 impl Store {
-    pub async fn enqueue_job(&self, kind: &str, payload: &str, now: &str) -> Result<String, StoreError> {
+    pub async fn enqueue_job(
+        &self,
+        kind: &str,
+        payload: &str,
+        now: &str,
+    ) -> Result<String, StoreError> {
         let id = new_id();
         with_pool!(self, p => sqlx::query(
             "INSERT INTO jobs (id, kind, state, payload, created_at) VALUES ($1, $2, 'queued', $3, $4)"
@@ -108,7 +113,12 @@ impl Store {
 
     /// `true` for the one caller that should run the schedule `name` now; the next run is then
     /// `period_s` later.
-    pub async fn claim_schedule(&self, name: &str, now_s: f64, period_s: f64) -> Result<bool, StoreError> {
+    pub async fn claim_schedule(
+        &self,
+        name: &str,
+        now_s: f64,
+        period_s: f64,
+    ) -> Result<bool, StoreError> {
         let n = with_pool!(self, p => {
             sqlx::query("INSERT INTO schedules (name, next_run_s) VALUES ($1, $2) ON CONFLICT (name) DO NOTHING")
                 .bind(name).bind(now_s + period_s).execute(p).await?;

@@ -85,7 +85,10 @@ impl Store {
     }
 
     /// The glider's mission that is being flown (active or paused), if any.
-    pub async fn current_mission_of(&self, glider_id: &str) -> Result<Option<MissionRow>, StoreError> {
+    pub async fn current_mission_of(
+        &self,
+        glider_id: &str,
+    ) -> Result<Option<MissionRow>, StoreError> {
         let row = with_pool!(self, p => sqlx::query_as::<_, MissionRow>(&format!(
             "SELECT {COLUMNS} FROM missions WHERE glider_id = $1 AND status IN ('active', 'paused') ORDER BY updated_at DESC LIMIT 1"
         ))
@@ -163,14 +166,21 @@ impl Store {
         Ok(rows)
     }
 
-    pub async fn plan_version(&self, mission_id: &str, version: i64) -> Result<Option<PlanVersionRow>, StoreError> {
+    pub async fn plan_version(
+        &self,
+        mission_id: &str,
+        version: i64,
+    ) -> Result<Option<PlanVersionRow>, StoreError> {
         let row = with_pool!(self, p => sqlx::query_as::<_, PlanVersionRow>(
             "SELECT mission_id, version, plan, amendment, author, created_at FROM mission_plans WHERE mission_id = $1 AND version = $2"
         ).bind(mission_id).bind(version).fetch_optional(p).await)?;
         Ok(row)
     }
 
-    pub async fn mission_events(&self, mission_id: &str) -> Result<Vec<MissionEventRow>, StoreError> {
+    pub async fn mission_events(
+        &self,
+        mission_id: &str,
+    ) -> Result<Vec<MissionEventRow>, StoreError> {
         let rows = with_pool!(self, p => sqlx::query_as::<_, MissionEventRow>(
             "SELECT id, mission_id, action, detail, author, created_at FROM mission_events WHERE mission_id = $1 ORDER BY created_at, id"
         ).bind(mission_id).fetch_all(p).await)?;

@@ -59,13 +59,14 @@ impl Store {
         Ok(rows)
     }
 
-    /// Stores a surfacing and the forecast answering it in one transaction, if the mission is
+    /// Stores a surfacing and the forecast answering it (a late or rejected report has none:
+    /// it is answered with the forecast it points to) in one transaction, if the mission is
     /// still at `expected_revision` and the report is new.
     pub async fn record_surfacing(
         &self,
         expected_revision: i64,
         surfacing: &SurfacingRow,
-        forecast: &ForecastRow,
+        forecast: Option<&ForecastRow>,
     ) -> Result<Recorded, StoreError> {
         // The first statement writes, so that an SQLite transaction takes the write lock at once
         // and never has to upgrade a read lock (which fails instead of waiting).
@@ -89,7 +90,9 @@ impl Store {
                 tx.rollback().await?;
                 Ok(Some(false))
             } else {
-                crate::store::forecasts::insert_forecast!(&mut *tx, forecast).await?;
+                if let Some(forecast) = forecast {
+                    crate::store::forecasts::insert_forecast!(&mut *tx, forecast).await?;
+                }
                 tx.commit().await?;
                 Ok(Some(true))
             }

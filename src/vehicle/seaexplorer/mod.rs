@@ -113,6 +113,40 @@ impl SeaExplorerConfig {
         Ok(config)
     }
 
+    /// This configuration with `overrides` (a JSON object, e.g. a glider's own calibration)
+    /// merged over it, checked like a file; errors name the overridden field.
+    pub fn with_overrides(
+        &self,
+        overrides: &serde_json::Value,
+        origin: &str,
+    ) -> Result<Self, ConfigError> {
+        fn merge(base: &mut serde_json::Value, over: &serde_json::Value) {
+            match (base, over) {
+                (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
+                    for (k, v) in o {
+                        merge(b.entry(k.clone()).or_insert(serde_json::Value::Null), v);
+                    }
+                }
+                (b, o) => *b = o.clone(),
+            }
+        }
+        let mut value = serde_json::to_value(self).map_err(|e| ConfigError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        merge(&mut value, overrides);
+        let config: SeaExplorerConfig =
+            serde_path_to_error::deserialize(value).map_err(|e| ConfigError::Parse {
+                origin: origin.to_string(),
+                message: format!("{}: {}", e.path(), e.inner()),
+            })?;
+        config.validate().map_err(|message| ConfigError::Invalid {
+            origin: origin.to_string(),
+            message,
+        })?;
+        Ok(config)
+    }
+
     fn validate(&self) -> Result<(), String> {
         let positive = |name: &str, v: f64| {
             if v.is_finite() && v > 0.0 {

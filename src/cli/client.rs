@@ -1,0 +1,438 @@
+//! `glidepath client`: talks to a running service. Post a surfacing, read a forecast, replay a
+//! simulated mission surfacing by surfacing, and the load generator (many gliders at once).
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand};
+use glidepath::dive::NoSteps;
+use glidepath::env::analytic::{DeepOcean, UniformCurrent};
+use glidepath::env::{Current, Environment};
+use glidepath::mission::{MissionPlan, MissionState, SurfacingRecord, run_mission};
+use glidepath::report::rfc3339;
+use glidepath::scenarios;
+use glidepath::vehicle::calibrated::ConsumptionScaled;
+use glidepath::vehicle::seaexplorer::SeaExplorer;
+use serde_json::{Value, json};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+#[derive(Args, Clone)]
+pub struct Connection {
+    /// Service URL.
+    #[arg(
+        long,
+        env = "GLIDEPATH_SERVER",
+        default_value = "http://127.0.0.1:8080"
+    )]
+    server: String,
+    /// API token.
+    #[arg(long, env = "GLIDEPATH_TOKEN", hide_env_values = true)]
+    token: String,
+}
+
+#[derive(Subcommand)]
+pub enum ClientCommand {
+    /// Post one surfacing and print the answer (JSON).
+    Surfacing {
+        #[command(flatten)]
+        conn: Connection,
+        /// Glider id or name.
+        #[arg(long)]
+        glider: String,
+        /// GPS fix time, RFC 3339.
+        #[arg(long)]
+        time: String,
+        #[arg(long, allow_hyphen_values = true)]
+        lat: f64,
+        #[arg(long, allow_hyphen_values = true)]
+        lon: f64,
+        #[arg(long)]
+        dive: u32,
+        #[arg(long)]
+        battery_percent: Option<f64>,
+        #[arg(long)]
+        energy_used_wh: Option<f64>,
+    },
+    /// Print the newest forecast of a mission (JSON).
+    Forecast {
+        #[command(flatten)]
+        conn: Connection,
+        #[arg(long)]
+        mission: String,
+    },
+    /// Simulate a "true" mission (through a current and with a consumption the service does not
+    /// know) and post its surfacings one by one to a started mission, printing how each
+    /// forecast compares with the truth.
+    Replay {
+        #[command(flatten)]
+        conn: Connection,
+        /// Glider id or name (its mission must be started).
+        #[arg(long)]
+        glider: String,
+        #[command(flatten)]
+        truth: TruthOptions,
+        /// Post at most this many surfacings.
+        #[arg(long)]
+        limit: Option<usize>,
+        /// Leave out the glider's own dead-reckoned position (the service then dead-reckons).
+        #[arg(long)]
+        no_dead_reckoning: bool,
+    },
+    /// Load test: registers gliders, starts their missions, and has them all post surfacings
+    /// concurrently. Prints one JSON object (throughput, latency percentiles, errors).
+    Load {
+        #[command(flatten)]
+        conn: Connection,
+        /// Simulated gliders.
+        #[arg(long, default_value_t = 200)]
+        gliders: usize,
+        /// Surfacings posted by each glider.
+        #[arg(long, default_value_t = 5)]
+        surfacings: usize,
+        /// Total surfacings per second across all gliders (0: as fast as answers come).
+        #[arg(long, default_value_t = 0.0)]
+        rate: f64,
+        /// A current dataset (NetCDF on the server) to register first, so that forecasts run on
+        /// a gridded field (e.g. from `glidepath data export-scenario`).
+        #[arg(long)]
+        dataset: Option<String>,
+        /// Label for the output (e.g. the database).
+        #[arg(long, default_value = "")]
+        label: String,
+        #[command(flatten)]
+        truth: TruthOptions,
+    },
+}
+
+#[derive(Args, Clone)]
+pub struct TruthOptions {
+    /// Plan file of the true mission (default: the SEA041-like plan flown 3 times, ~35 days).
+    #[arg(long)]
+    plan: Option<PathBuf>,
+    /// True current, `EAST,NORTH` m/s.
+    #[arg(long, default_value = "-0.05,0.07", allow_hyphen_values = true)]
+    current: String,
+    /// True consumption against the model's.
+    #[arg(long, default_value_t = 1.2)]
+    energy_factor: f64,
+}
+
+impl TruthOptions {
+    fn plan(&self) -> Result<MissionPlan> {
+        match &self.plan {
+            Some(p) => super::read_plan(p),
+            None => Ok(scenarios::sea041_repeated(3)),
+        }
+    }
+
+    /// The surfacings of the true mission.
+    fn simulate(&self, plan: &MissionPlan) -> Result<Vec<SurfacingRecord>> {
+        let (e, n) = self
+            .current
+            .split_once(',')
+            .context("--current takes EAST,NORTH in m/s")?;
+        let current = Current {
+            east_mps: e.trim().parse().context("--current east")?,
+            north_mps: n.trim().parse().context("--current north")?,
+        };
+        if !(self.energy_factor.is_finite() && self.energy_factor > 0.0) {
+            bail!("--energy-factor must be positive");
+        }
+        let vehicle = SeaExplorer::default_config();
+        let resolved = plan.validate(&vehicle, "replay plan")?;
+        let truth = ConsumptionScaled {
+            inner: &vehicle,
+            factor: self.energy_factor,
+        };
+        let field = UniformCurrent(current);
+        let result = run_mission(
+            &resolved.with_payload_power_scaled(self.energy_factor),
+            &truth,
+            Environment::new(&field, &DeepOcean),
+            MissionState::at_launch(&resolved),
+            &mut NoSteps,
+        );
+        eprintln!(
+            "true mission: {} dives, ends {} with {:.2} % left ({})",
+            result.metrics.dives,
+            rfc3339(result.metrics.end_time_s),
+            result.metrics.energy_left_percent,
+            result.metrics.stop_reason
+        );
+        Ok(result.surfacings)
+    }
+}
+
+fn surfacing_body(s: &SurfacingRecord, dead_reckoning: bool) -> Value {
+    let mut body = json!({
+        "time": chrono::DateTime::from_timestamp_millis((s.time_s * 1000.0).round() as i64)
+            .map(|t| t.to_rfc3339_opts(chrono::SecondsFormat::Millis, true))
+            .unwrap_or_default(),
+        "lat_deg": s.position.lat_deg,
+        "lon_deg": s.position.lon_deg,
+        "dive": s.dive,
+        "battery_percent": s.energy_left_percent,
+        "heading_deg": s.commanded_heading_deg,
+    });
+    if dead_reckoning {
+        body["dead_reckoned"] =
+            json!({"lat_deg": s.dead_reckoned.lat_deg, "lon_deg": s.dead_reckoned.lon_deg});
+    }
+    body
+}
+
+struct Api {
+    http: reqwest::Client,
+    base: String,
+    token: String,
+}
+
+impl Api {
+    fn new(conn: &Connection) -> Result<Self> {
+        glidepath::service::install_crypto_provider();
+        Ok(Self {
+            http: reqwest::Client::builder()
+                .timeout(Duration::from_secs(120))
+                .build()?,
+            base: conn.server.trim_end_matches('/').to_string(),
+            token: conn.token.clone(),
+        })
+    }
+
+    async fn call(
+        &self,
+        method: reqwest::Method,
+        path: &str,
+        body: Option<&Value>,
+    ) -> Result<Value> {
+        let mut req = self
+            .http
+            .request(method, format!("{}{path}", self.base))
+            .bearer_auth(&self.token);
+        if let Some(b) = body {
+            req = req.json(b);
+        }
+        let resp = req
+            .send()
+            .await
+            .with_context(|| format!("cannot reach {}", self.base))?;
+        let status = resp.status();
+        let text = resp.text().await?;
+        if !status.is_success() {
+            bail!("{path}: {status}: {text}");
+        }
+        Ok(serde_json::from_str(&text).unwrap_or(Value::String(text)))
+    }
+}
+
+fn runtime() -> Result<tokio::runtime::Runtime> {
+    tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")
+}
+
+pub fn run(command: ClientCommand) -> Result<()> {
+    runtime()?.block_on(async move {
+        match command {
+            ClientCommand::Surfacing {
+                conn,
+                glider,
+                time,
+                lat,
+                lon,
+                dive,
+                battery_percent,
+                energy_used_wh,
+            } => {
+                let api = Api::new(&conn)?;
+                let body = json!({"time": time, "lat_deg": lat, "lon_deg": lon, "dive": dive,
+                    "battery_percent": battery_percent, "energy_used_wh": energy_used_wh});
+                let answer = api
+                    .call(reqwest::Method::POST, &format!("/v1/gliders/{glider}/surfacings"), Some(&body))
+                    .await?;
+                println!("{}", serde_json::to_string_pretty(&answer)?);
+                Ok(())
+            }
+            ClientCommand::Forecast { conn, mission } => {
+                let api = Api::new(&conn)?;
+                let f = api
+                    .call(reqwest::Method::GET, &format!("/v1/missions/{mission}/forecast"), None)
+                    .await?;
+                println!("{}", serde_json::to_string_pretty(&f)?);
+                Ok(())
+            }
+            ClientCommand::Replay {
+                conn,
+                glider,
+                truth,
+                limit,
+                no_dead_reckoning,
+            } => {
+                let api = Api::new(&conn)?;
+                let plan = truth.plan()?;
+                let surfacings = truth.simulate(&plan)?;
+                let end = surfacings.last().map_or(0.0, |s| s.time_s);
+                let end_energy = surfacings.last().map_or(0.0, |s| s.energy_left_percent);
+                for s in surfacings.iter().take(limit.unwrap_or(usize::MAX)) {
+                    let a = api
+                        .call(
+                            reqwest::Method::POST,
+                            &format!("/v1/gliders/{glider}/surfacings"),
+                            Some(&surfacing_body(s, !no_dead_reckoning)),
+                        )
+                        .await?;
+                    let f = &a["forecast"];
+                    let t = chrono::DateTime::parse_from_rfc3339(f["end"]["time"].as_str().unwrap_or(""))
+                        .map(|t| t.timestamp() as f64)
+                        .unwrap_or(f64::NAN);
+                    println!(
+                        "dive {:>4}  heading {:>6.1}°  end {} ({:+.1} h)  energy left {:.2} % ({:+.2})  factor {:.3}",
+                        s.dive,
+                        f["steering"]["heading_deg"].as_f64().unwrap_or(f64::NAN),
+                        f["end"]["time"].as_str().unwrap_or("?"),
+                        (t - end) / 3600.0,
+                        f["end"]["energy_left_percent"].as_f64().unwrap_or(f64::NAN),
+                        f["end"]["energy_left_percent"].as_f64().unwrap_or(f64::NAN) - end_energy,
+                        f["energy_calibration"]["factor"].as_f64().unwrap_or(f64::NAN),
+                    );
+                }
+                Ok(())
+            }
+            ClientCommand::Load {
+                conn,
+                gliders,
+                surfacings,
+                rate,
+                dataset,
+                label,
+                truth,
+            } => load(conn, gliders, surfacings, rate, dataset, label, truth).await,
+        }
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+async fn load(
+    conn: Connection,
+    gliders: usize,
+    surfacings: usize,
+    rate: f64,
+    dataset: Option<String>,
+    label: String,
+    truth: TruthOptions,
+) -> Result<()> {
+    let api = Arc::new(Api::new(&conn)?);
+    let plan = truth.plan()?;
+    let records = Arc::new(truth.simulate(&plan)?);
+    if records.len() < surfacings {
+        bail!("the true mission has only {} surfacings", records.len());
+    }
+    if let Some(path) = &dataset {
+        api.call(
+            reqwest::Method::POST,
+            "/v1/datasets",
+            Some(&json!({"kind": "currents", "name": "load-test currents", "path": path})),
+        )
+        .await?;
+    }
+    let run_id = &glidepath::store::new_id()[..8];
+    eprintln!("registering {gliders} gliders and starting their missions");
+    let mut names = Vec::with_capacity(gliders);
+    for i in 0..gliders {
+        let name = format!("load-{run_id}-{i:04}");
+        api.call(
+            reqwest::Method::POST,
+            "/v1/gliders",
+            Some(&json!({"name": name})),
+        )
+        .await?;
+        let m = api
+            .call(
+                reqwest::Method::POST,
+                "/v1/missions",
+                Some(&json!({"plan": plan, "glider": name})),
+            )
+            .await?;
+        let id = m["id"].as_str().context("mission id")?.to_string();
+        api.call(
+            reqwest::Method::POST,
+            &format!("/v1/missions/{id}/start"),
+            None,
+        )
+        .await?;
+        names.push(name);
+    }
+    eprintln!("posting {} surfacings", gliders * surfacings);
+    let started = Instant::now();
+    let interval = if rate > 0.0 {
+        Some(Duration::from_secs_f64(gliders as f64 / rate))
+    } else {
+        None
+    };
+    let mut tasks = Vec::new();
+    for (i, name) in names.into_iter().enumerate() {
+        let api = api.clone();
+        let records = records.clone();
+        tasks.push(tokio::spawn(async move {
+            let mut latencies = Vec::with_capacity(surfacings);
+            let mut errors = Vec::new();
+            if let Some(iv) = interval {
+                // Spread the gliders' first surfacings over one interval.
+                tokio::time::sleep(iv.mul_f64(i as f64 / gliders as f64)).await;
+            }
+            let mut next = Instant::now();
+            for s in records.iter().take(surfacings) {
+                if let Some(iv) = interval {
+                    tokio::time::sleep_until(next.into()).await;
+                    next += iv;
+                }
+                let t0 = Instant::now();
+                let r = api
+                    .call(
+                        reqwest::Method::POST,
+                        &format!("/v1/gliders/{name}/surfacings"),
+                        Some(&surfacing_body(s, true)),
+                    )
+                    .await;
+                latencies.push(t0.elapsed().as_secs_f64());
+                if let Err(e) = r {
+                    errors.push(e.to_string());
+                }
+            }
+            (latencies, errors)
+        }));
+    }
+    let mut latencies = Vec::new();
+    let mut errors = Vec::new();
+    for t in tasks {
+        let (l, e) = t.await?;
+        latencies.extend(l);
+        errors.extend(e);
+    }
+    let wall = started.elapsed().as_secs_f64();
+    latencies.sort_by(f64::total_cmp);
+    let pct = |p: f64| {
+        let k = ((latencies.len() as f64 - 1.0) * p).round() as usize;
+        latencies.get(k).copied().unwrap_or(f64::NAN) * 1000.0
+    };
+    let out = json!({
+        "scenario": "service-load",
+        "label": label,
+        "gliders": gliders,
+        "surfacings": latencies.len(),
+        "errors": errors.len(),
+        "first_error": errors.first(),
+        "target_rate_per_s": if rate > 0.0 { Some(rate) } else { None },
+        "wall_s": wall,
+        "throughput_per_s": latencies.len() as f64 / wall,
+        "p50_ms": pct(0.5),
+        "p90_ms": pct(0.9),
+        "p99_ms": pct(0.99),
+        "max_ms": pct(1.0),
+        "plan_days": records.last().map(|s| (s.time_s - records[0].time_s) / 86400.0),
+        "gridded_dataset": dataset.is_some(),
+    });
+    println!("{out}");
+    Ok(())
+}

@@ -1,0 +1,187 @@
+//! `/v1/gliders`: registering a glider (model, pack, sensors, calibration overrides).
+
+use crate::service::AppState;
+use crate::service::auth::Caller;
+use crate::service::engine::vehicle_for;
+use crate::service::extract::{JsonBody, PathId};
+use crate::service::problem::{ApiResult, Problem};
+use crate::store::gliders::GliderRow;
+use crate::store::{from_json, new_id, to_json};
+use crate::vehicle::Vehicle;
+use axum::Json;
+use axum::extract::State;
+use axum::http::StatusCode;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct NewGlider {
+    /// Unique name, e.g. `SEA041`; surfacings may address the glider by it.
+    pub name: String,
+    pub serial: Option<String>,
+    /// Only `seaexplorer` for now.
+    #[serde(default = "default_model")]
+    pub vehicle_model: String,
+    /// Battery pack fitted (a name from the vehicle configuration); missions use it.
+    pub battery_pack: Option<String>,
+    /// Sensors fitted; mission payloads may only use these (empty: any).
+    #[serde(default)]
+    pub sensors: Vec<String>,
+    /// Overrides merged over the vehicle configuration (`config/seaexplorer.toml` as JSON),
+    /// e.g. `{"hydrodynamics": {"drag_coefficient_c_d0": 0.3}}`.
+    #[serde(default)]
+    #[schema(value_type = Object)]
+    pub calibration: serde_json::Value,
+}
+
+fn default_model() -> String {
+    "seaexplorer".into()
+}
+
+#[derive(Debug, Serialize, Deserialize, ToSchema)]
+pub struct GliderView {
+    pub id: String,
+    pub name: String,
+    pub serial: Option<String>,
+    pub vehicle_model: String,
+    pub battery_pack: Option<String>,
+    pub sensors: Vec<String>,
+    #[schema(value_type = Object)]
+    pub calibration: serde_json::Value,
+    pub created_at: String,
+}
+
+impl GliderView {
+    pub fn from_row(g: GliderRow) -> ApiResult<Self> {
+        Ok(Self {
+            sensors: from_json("glider sensors", &g.sensors)?,
+            calibration: from_json("glider calibration", &g.calibration)?,
+            id: g.id,
+            name: g.name,
+            serial: g.serial,
+            vehicle_model: g.vehicle_model,
+            battery_pack: g.battery_pack,
+            created_at: g.created_at,
+        })
+    }
+}
+
+#[utoipa::path(post, path = "/v1/gliders", tag = "gliders", request_body = NewGlider,
+    security(("bearer" = [])),
+    responses((status = 201, description = "Registered", body = GliderView),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "Not an admin token", body = Problem),
+        (status = 409, description = "The name is taken", body = Problem),
+        (status = 422, description = "Invalid field", body = Problem)))]
+pub async fn register(
+    State(state): State<AppState>,
+    caller: Caller,
+    JsonBody(body): JsonBody<NewGlider>,
+) -> ApiResult<(StatusCode, Json<GliderView>)> {
+    caller.require_admin()?;
+    let name = body.name.trim();
+    if name.is_empty() || name.len() > 100 {
+        return Err(Problem::invalid(
+            "name",
+            "a glider needs a name of 1 to 100 characters",
+        ));
+    }
+    if !body.vehicle_model.eq_ignore_ascii_case("seaexplorer") {
+        return Err(Problem::invalid(
+            "vehicle_model",
+            format!(
+                "unknown vehicle model `{}` (known: seaexplorer)",
+                body.vehicle_model
+            ),
+        ));
+    }
+    if !(body.calibration.is_null() || body.calibration.is_object()) {
+        return Err(Problem::invalid("calibration", "must be a JSON object"));
+    }
+    let calibration = if body.calibration.is_null() {
+        serde_json::json!({})
+    } else {
+        body.calibration
+    };
+    let row = GliderRow {
+        id: new_id(),
+        name: name.to_string(),
+        serial: body.serial,
+        vehicle_model: "seaexplorer".into(),
+        battery_pack: body.battery_pack,
+        sensors: to_json(&body.sensors),
+        calibration: to_json(&calibration),
+        created_at: crate::service::now_rfc3339(),
+    };
+    // The configuration, pack and sensors must make a vehicle.
+    let vehicle = vehicle_for(Some(&row))?;
+    if let Some(pack) = &row.battery_pack {
+        if vehicle.battery_pack(pack).is_none() {
+            let known: Vec<&str> = vehicle
+                .battery_packs()
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect();
+            return Err(Problem::invalid(
+                "battery_pack",
+                format!(
+                    "unknown battery pack `{pack}` (known: {})",
+                    known.join(", ")
+                ),
+            ));
+        }
+    }
+    for (i, s) in body.sensors.iter().enumerate() {
+        if vehicle.sensor(s).is_none() {
+            return Err(Problem::invalid(
+                &format!("sensors[{i}]"),
+                format!("unknown sensor `{s}`"),
+            ));
+        }
+    }
+    if !state.store.insert_glider(&row).await? {
+        return Err(Problem::conflict(format!(
+            "a glider named `{name}` is already registered"
+        )));
+    }
+    tracing::Span::current().record("glider", row.id.as_str());
+    Ok((StatusCode::CREATED, Json(GliderView::from_row(row)?)))
+}
+
+#[utoipa::path(get, path = "/v1/gliders", tag = "gliders", security(("bearer" = [])),
+    responses((status = 200, description = "Every glider", body = [GliderView]),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem)))]
+pub async fn list(
+    State(state): State<AppState>,
+    caller: Caller,
+) -> ApiResult<Json<Vec<GliderView>>> {
+    caller.require_pilot()?;
+    let rows = state.store.list_gliders().await?;
+    Ok(Json(
+        rows.into_iter()
+            .map(GliderView::from_row)
+            .collect::<ApiResult<_>>()?,
+    ))
+}
+
+#[utoipa::path(get, path = "/v1/gliders/{id}", tag = "gliders", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Glider id or name")),
+    responses((status = 200, description = "The glider", body = GliderView),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such glider", body = Problem)))]
+pub async fn get(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+) -> ApiResult<Json<GliderView>> {
+    caller.require_pilot()?;
+    let g = state
+        .store
+        .glider(&id)
+        .await?
+        .ok_or_else(|| Problem::not_found(format!("no glider `{id}`")))?;
+    Ok(Json(GliderView::from_row(g)?))
+}

@@ -1,0 +1,835 @@
+//! `/v1/missions`: plans (the CLI's schema), their life cycle (assign, start, pause, end),
+//! amendments that keep every previous version, and forecasts.
+
+use crate::mission::plan::{NavigationProfile, PayloadProfile, Segment, Waypoint, WaypointRef};
+use crate::mission::{MissionPlan, PlanFormat};
+use crate::service::AppState;
+use crate::service::auth::Caller;
+use crate::service::engine::{ForecastView, resolve_plan, vehicle_for};
+use crate::service::extract::{JsonBody, PathId};
+use crate::service::problem::{ApiResult, Problem};
+use crate::store::missions::{MissionEventRow, MissionRow, PlanVersionRow};
+use crate::store::{from_json, new_id, to_json};
+use crate::supervision::{Fix, ModelState};
+use axum::Json;
+use axum::extract::{Query, State};
+use axum::http::StatusCode;
+use serde::{Deserialize, Serialize};
+use utoipa::{IntoParams, ToSchema};
+
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct NewMission {
+    /// Defaults to the plan's name.
+    pub name: Option<String>,
+    /// The plan as a JSON object in the CLI's plan schema (see `examples/`).
+    #[schema(value_type = Object)]
+    pub plan: Option<serde_json::Value>,
+    /// Or the plan as TOML text, exactly as in a plan file.
+    pub plan_toml: Option<String>,
+    /// Glider (id or name) to fly it.
+    pub glider: Option<String>,
+}
+
+#[derive(Debug, Serialize, Deserialize, ToSchema)]
+pub struct MissionView {
+    pub id: String,
+    pub name: String,
+    pub glider_id: Option<String>,
+    /// `planned`, `active`, `paused` or `ended`.
+    pub status: String,
+    pub plan_version: i64,
+    pub created_at: String,
+    pub updated_at: String,
+    /// The current plan.
+    #[schema(value_type = Object)]
+    pub plan: serde_json::Value,
+}
+
+#[derive(Debug, Serialize, Deserialize, ToSchema)]
+pub struct PlanVersionView {
+    pub version: i64,
+    #[schema(value_type = Object)]
+    pub plan: serde_json::Value,
+    /// What changed from the previous version (absent for the first).
+    #[schema(value_type = Object)]
+    pub amendment: Option<serde_json::Value>,
+    pub author: String,
+    pub created_at: String,
+}
+
+#[derive(Debug, Serialize, Deserialize, ToSchema)]
+pub struct MissionEventView {
+    pub action: String,
+    pub detail: Option<String>,
+    pub author: String,
+    pub created_at: String,
+}
+
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Assignment {
+    /// Glider id or name.
+    pub glider: String,
+}
+
+/// One change to a plan. Only segments not yet flown may change.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(tag = "op", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Amendment {
+    /// A new waypoint before the target of `segment`: that segment now ends at it and a new one
+    /// goes on to the old target with the same profiles.
+    InsertWaypoint {
+        segment: usize,
+        #[schema(value_type = Object)]
+        waypoint: Waypoint,
+    },
+    /// Skips the target of `segment`: the glider heads straight for the one after it.
+    SkipWaypoint { segment: usize },
+    /// From `from_segment` on, fly these profiles (either or both).
+    SetProfiles {
+        from_segment: usize,
+        navigation_profile: Option<String>,
+        payload_profile: Option<String>,
+    },
+    /// Adds (or replaces, by name) a navigation profile.
+    AddNavigationProfile {
+        #[schema(value_type = Object)]
+        profile: NavigationProfile,
+    },
+    /// Adds (or replaces, by name) a payload profile.
+    AddPayloadProfile {
+        #[schema(value_type = Object)]
+        profile: PayloadProfile,
+    },
+}
+
+#[derive(Debug, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AmendmentRequest {
+    /// Why (kept with the new version).
+    pub reason: Option<String>,
+    pub operations: Vec<Amendment>,
+}
+
+#[derive(Debug, Serialize, Deserialize, ToSchema)]
+pub struct AmendmentResult {
+    pub mission: MissionView,
+    /// The forecast with the new plan (for a mission being flown).
+    pub forecast: Option<ForecastView>,
+}
+
+#[derive(Debug, Deserialize, IntoParams)]
+pub struct MissionFilter {
+    /// `planned`, `active`, `paused` or `ended`.
+    pub status: Option<String>,
+}
+
+#[derive(Debug, Deserialize, IntoParams)]
+pub struct TrackQuery {
+    /// How many of the latest forecast tracks to include (default 10).
+    pub forecasts: Option<usize>,
+}
+
+#[derive(Debug, Serialize, Deserialize, ToSchema)]
+pub struct ForecastSummary {
+    pub id: String,
+    pub created_at: String,
+    pub trigger: String,
+    pub surfacing_id: Option<String>,
+    pub plan_version: i64,
+    pub end_time: String,
+    pub end_energy_left_percent: f64,
+    pub plan_complete: bool,
+    pub warnings: usize,
+}
+
+fn view(m: MissionRow, plan: &PlanVersionRow) -> ApiResult<MissionView> {
+    Ok(MissionView {
+        plan: from_json("mission plan", &plan.plan)?,
+        id: m.id,
+        name: m.name,
+        glider_id: m.glider_id,
+        status: m.status,
+        plan_version: m.plan_version,
+        created_at: m.created_at,
+        updated_at: m.updated_at,
+    })
+}
+
+async fn mission_view(state: &AppState, m: MissionRow) -> ApiResult<MissionView> {
+    let plan = state
+        .store
+        .plan_version(&m.id, m.plan_version)
+        .await?
+        .ok_or_else(|| Problem::internal(format!("mission {} lost its plan", m.id)))?;
+    view(m, &plan)
+}
+
+pub(crate) async fn find_mission(state: &AppState, id: &str) -> ApiResult<MissionRow> {
+    tracing::Span::current().record("mission", id);
+    state
+        .store
+        .mission(id)
+        .await?
+        .ok_or_else(|| Problem::not_found(format!("no mission {id}")))
+}
+
+/// Reads a plan given as a JSON object or TOML text, naming the field at fault.
+pub(crate) fn read_plan(
+    plan: Option<serde_json::Value>,
+    plan_toml: Option<String>,
+) -> ApiResult<MissionPlan> {
+    match (plan, plan_toml) {
+        (Some(v), None) => {
+            let text =
+                serde_json::to_string(&v).map_err(|e| Problem::invalid("plan", e.to_string()))?;
+            MissionPlan::parse(&text, PlanFormat::Json, "plan")
+                .map_err(|e| Problem::invalid(&format!("plan.{}", e.field), e.message.clone()))
+        }
+        (None, Some(t)) => MissionPlan::parse(&t, PlanFormat::Toml, "plan_toml")
+            .map_err(|e| Problem::invalid(&format!("plan_toml.{}", e.field), e.message.clone())),
+        _ => Err(Problem::invalid(
+            "plan",
+            "give exactly one of `plan` (JSON) and `plan_toml`",
+        )),
+    }
+}
+
+#[utoipa::path(post, path = "/v1/missions", tag = "missions", request_body = NewMission,
+    security(("bearer" = [])),
+    responses((status = 201, description = "Created (status `planned`)", body = MissionView),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 422, description = "Invalid plan, naming the field", body = Problem)))]
+pub async fn create(
+    State(state): State<AppState>,
+    caller: Caller,
+    JsonBody(body): JsonBody<NewMission>,
+) -> ApiResult<(StatusCode, Json<MissionView>)> {
+    caller.require_pilot()?;
+    let plan = read_plan(body.plan, body.plan_toml)?;
+    let glider = match &body.glider {
+        Some(g) => Some(
+            state
+                .store
+                .glider(g)
+                .await?
+                .ok_or_else(|| Problem::invalid("glider", format!("no glider `{g}`")))?,
+        ),
+        None => None,
+    };
+    let vehicle = vehicle_for(glider.as_ref())?;
+    resolve_plan(&plan, glider.as_ref(), &vehicle)?;
+    let now = crate::service::now_rfc3339();
+    let name = body.name.unwrap_or_else(|| plan.name.clone());
+    if name.len() > 200 {
+        return Err(Problem::invalid("name", "at most 200 characters"));
+    }
+    let row = MissionRow {
+        id: new_id(),
+        name,
+        glider_id: glider.map(|g| g.id),
+        status: "planned".into(),
+        plan_version: 1,
+        revision: 0,
+        created_at: now.clone(),
+        updated_at: now,
+    };
+    let plan_json = to_json(&plan);
+    state
+        .store
+        .insert_mission(&row, &plan_json, &caller.author())
+        .await?;
+    tracing::Span::current().record("mission", row.id.as_str());
+    let plan_row = PlanVersionRow {
+        mission_id: row.id.clone(),
+        version: 1,
+        plan: plan_json,
+        amendment: None,
+        author: caller.author(),
+        created_at: row.created_at.clone(),
+    };
+    Ok((StatusCode::CREATED, Json(view(row, &plan_row)?)))
+}
+
+#[utoipa::path(get, path = "/v1/missions", tag = "missions", security(("bearer" = [])),
+    params(MissionFilter),
+    responses((status = 200, description = "Missions", body = [MissionView]),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem)))]
+pub async fn list(
+    State(state): State<AppState>,
+    caller: Caller,
+    Query(filter): Query<MissionFilter>,
+) -> ApiResult<Json<Vec<MissionView>>> {
+    caller.require_pilot()?;
+    let rows = state.store.list_missions(filter.status.as_deref()).await?;
+    let mut out = Vec::with_capacity(rows.len());
+    for m in rows {
+        out.push(mission_view(&state, m).await?);
+    }
+    Ok(Json(out))
+}
+
+#[utoipa::path(get, path = "/v1/missions/{id}", tag = "missions", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id")),
+    responses((status = 200, description = "The mission and its current plan", body = MissionView),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission", body = Problem)))]
+pub async fn get(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+) -> ApiResult<Json<MissionView>> {
+    caller.require_pilot()?;
+    let m = find_mission(&state, &id).await?;
+    Ok(Json(mission_view(&state, m).await?))
+}
+
+#[utoipa::path(post, path = "/v1/missions/{id}/assign", tag = "missions", request_body = Assignment,
+    security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id")),
+    responses((status = 200, description = "Assigned", body = MissionView),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission", body = Problem),
+        (status = 409, description = "The mission is not planned", body = Problem),
+        (status = 422, description = "Unknown glider, or the plan does not fit it", body = Problem)))]
+pub async fn assign(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+    JsonBody(body): JsonBody<Assignment>,
+) -> ApiResult<Json<MissionView>> {
+    caller.require_pilot()?;
+    let m = find_mission(&state, &id).await?;
+    if m.status != "planned" {
+        return Err(Problem::conflict(format!(
+            "mission {id} is {}: only a planned mission can change glider",
+            m.status
+        )));
+    }
+    let glider = state
+        .store
+        .glider(&body.glider)
+        .await?
+        .ok_or_else(|| Problem::invalid("glider", format!("no glider `{}`", body.glider)))?;
+    let ctx_plan = state
+        .store
+        .plan_version(&m.id, m.plan_version)
+        .await?
+        .ok_or_else(|| Problem::internal("mission without plan"))?;
+    let plan: MissionPlan = from_json("mission plan", &ctx_plan.plan)?;
+    resolve_plan(&plan, Some(&glider), &vehicle_for(Some(&glider))?)?;
+    transition(
+        &state,
+        &caller,
+        m,
+        "planned",
+        Some(glider.id),
+        "assign",
+        Some(glider.name),
+    )
+    .await
+}
+
+/// Moves a mission to `status` (if nobody changed it meanwhile) and answers its view.
+async fn transition(
+    state: &AppState,
+    caller: &Caller,
+    m: MissionRow,
+    status: &str,
+    glider_id: Option<String>,
+    action: &str,
+    detail: Option<String>,
+) -> ApiResult<Json<MissionView>> {
+    let now = crate::service::now_rfc3339();
+    let updated = state
+        .store
+        .update_mission(
+            &m.id,
+            m.revision,
+            status,
+            glider_id.as_deref(),
+            action,
+            detail.as_deref(),
+            &caller.author(),
+            &now,
+        )
+        .await?;
+    if !updated {
+        return Err(Problem::conflict(format!(
+            "mission {} changed while this request was handled; try again",
+            m.id
+        )));
+    }
+    let m = find_mission(state, &m.id).await?;
+    Ok(Json(mission_view(state, m).await?))
+}
+
+#[utoipa::path(post, path = "/v1/missions/{id}/start", tag = "missions", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id")),
+    responses((status = 200, description = "Active; a first forecast from launch is stored", body = MissionView),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission", body = Problem),
+        (status = 409, description = "No glider, the glider flies another mission, or the mission ended", body = Problem)))]
+pub async fn start(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+) -> ApiResult<Json<MissionView>> {
+    caller.require_pilot()?;
+    let m = find_mission(&state, &id).await?;
+    let Some(glider_id) = m.glider_id.clone() else {
+        return Err(Problem::conflict(format!(
+            "mission {id} has no glider: assign one first"
+        )));
+    };
+    match m.status.as_str() {
+        "planned" | "paused" => {}
+        "active" => return Ok(Json(mission_view(&state, m).await?)),
+        other => {
+            return Err(Problem::conflict(format!("mission {id} is {other}")));
+        }
+    }
+    if let Some(other) = state.store.current_mission_of(&glider_id).await? {
+        if other.id != m.id {
+            return Err(Problem::conflict(format!(
+                "the glider already flies mission {} ({})",
+                other.id, other.name
+            )));
+        }
+    }
+    let first_start = m.status == "planned";
+    let view = transition(&state, &caller, m, "active", Some(glider_id), "start", None).await?;
+    if first_start {
+        // The open-loop forecast from launch: what the next surfacings are compared with.
+        let m = find_mission(&state, &id).await?;
+        let revision = m.revision;
+        let ctx = state.mission_context(m).await?;
+        let plan = &ctx.resolved;
+        let mut model = ModelState::default();
+        let launch = Fix {
+            time_s: plan.start_time_s,
+            position: plan.start,
+            energy_used_j: plan.initial_energy_used_j,
+            dive: 0,
+            segment: None,
+            dead_reckoned: None,
+            glider_current: None,
+            heading_deg: None,
+        };
+        model.assimilate(plan, &launch);
+        let (_, row) = state
+            .compute_forecast(&ctx, model, None, "start", None, None)
+            .await?;
+        state.store.record_forecast(&id, revision, &row).await?;
+    }
+    Ok(view)
+}
+
+#[utoipa::path(post, path = "/v1/missions/{id}/pause", tag = "missions", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id")),
+    responses((status = 200, description = "Paused (surfacings are still taken in)", body = MissionView),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission", body = Problem),
+        (status = 409, description = "The mission is not active", body = Problem)))]
+pub async fn pause(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+) -> ApiResult<Json<MissionView>> {
+    caller.require_pilot()?;
+    let m = find_mission(&state, &id).await?;
+    if m.status != "active" {
+        return Err(Problem::conflict(format!(
+            "mission {id} is {}, not active",
+            m.status
+        )));
+    }
+    let glider = m.glider_id.clone();
+    transition(&state, &caller, m, "paused", glider, "pause", None).await
+}
+
+#[utoipa::path(post, path = "/v1/missions/{id}/end", tag = "missions", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id")),
+    responses((status = 200, description = "Ended", body = MissionView),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission", body = Problem),
+        (status = 409, description = "Already ended", body = Problem)))]
+pub async fn end(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+) -> ApiResult<Json<MissionView>> {
+    caller.require_pilot()?;
+    let m = find_mission(&state, &id).await?;
+    if m.status == "ended" {
+        return Err(Problem::conflict(format!("mission {id} has already ended")));
+    }
+    let glider = m.glider_id.clone();
+    transition(&state, &caller, m, "ended", glider, "end", None).await
+}
+
+/// Applies amendments to a plan; `flown` segments (before the glider's) may not change.
+pub fn apply_amendments(
+    plan: &MissionPlan,
+    operations: &[Amendment],
+    flown: usize,
+) -> Result<MissionPlan, Problem> {
+    let mut plan = plan.clone();
+    for (i, op) in operations.iter().enumerate() {
+        let field = |name: &str| format!("operations[{i}].{name}");
+        let check_segment = |name: &str, k: usize, plan: &MissionPlan| {
+            if k >= plan.segments.len() {
+                Err(Problem::invalid(
+                    &field(name),
+                    format!(
+                        "segment {k} does not exist: the plan has {}",
+                        plan.segments.len()
+                    ),
+                ))
+            } else if k < flown {
+                Err(Problem::invalid(
+                    &field(name),
+                    format!(
+                        "segment {k} has already been flown (the glider is on segment {flown})"
+                    ),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        match op {
+            Amendment::InsertWaypoint { segment, waypoint } => {
+                check_segment("segment", *segment, &plan)?;
+                plan.waypoints.push(waypoint.clone());
+                let new = WaypointRef::Index(plan.waypoints.len() - 1);
+                let old = plan.segments[*segment].clone();
+                plan.segments[*segment].to = new.clone();
+                plan.segments
+                    .insert(segment + 1, Segment { from: new, ..old });
+            }
+            Amendment::SkipWaypoint { segment } => {
+                check_segment("segment", *segment, &plan)?;
+                if segment + 1 < plan.segments.len() {
+                    let next = plan.segments.remove(segment + 1);
+                    plan.segments[*segment].to = next.to;
+                } else if plan.segments.len() > 1 {
+                    plan.segments.remove(*segment);
+                } else {
+                    return Err(Problem::invalid(
+                        &field("segment"),
+                        "cannot skip the only waypoint of the plan: end the mission instead",
+                    ));
+                }
+            }
+            Amendment::SetProfiles {
+                from_segment,
+                navigation_profile,
+                payload_profile,
+            } => {
+                check_segment("from_segment", *from_segment, &plan)?;
+                if navigation_profile.is_none() && payload_profile.is_none() {
+                    return Err(Problem::invalid(
+                        &field("navigation_profile"),
+                        "give a navigation_profile, a payload_profile or both",
+                    ));
+                }
+                for s in &mut plan.segments[*from_segment..] {
+                    if let Some(n) = navigation_profile {
+                        s.navigation_profile = n.clone();
+                    }
+                    if let Some(p) = payload_profile {
+                        s.payload_profile = p.clone();
+                    }
+                }
+            }
+            Amendment::AddNavigationProfile { profile } => {
+                plan.navigation_profiles.retain(|p| p.name != profile.name);
+                plan.navigation_profiles.push(profile.clone());
+            }
+            Amendment::AddPayloadProfile { profile } => {
+                plan.payload_profiles.retain(|p| p.name != profile.name);
+                plan.payload_profiles.push(profile.clone());
+            }
+        }
+    }
+    Ok(plan)
+}
+
+#[utoipa::path(post, path = "/v1/missions/{id}/amendments", tag = "missions",
+    request_body = AmendmentRequest, security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id")),
+    responses((status = 200, description = "The new plan version (and forecast)", body = AmendmentResult),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission", body = Problem),
+        (status = 409, description = "The mission ended, or changed meanwhile", body = Problem),
+        (status = 422, description = "An operation is invalid, naming it", body = Problem)))]
+pub async fn amend(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+    JsonBody(body): JsonBody<AmendmentRequest>,
+) -> ApiResult<Json<AmendmentResult>> {
+    caller.require_pilot()?;
+    if body.operations.is_empty() {
+        return Err(Problem::invalid("operations", "no operations"));
+    }
+    let m = find_mission(&state, &id).await?;
+    if m.status == "ended" {
+        return Err(Problem::conflict(format!("mission {id} has ended")));
+    }
+    let ctx = state.mission_context(m.clone()).await?;
+    let flown = state
+        .latest_forecast(&id)
+        .await?
+        .map_or(0, |f| f.model.segment);
+    let amended = apply_amendments(&ctx.plan, &body.operations, flown)?;
+    resolve_plan(&amended, ctx.glider.as_ref(), &ctx.vehicle)?;
+    let record = serde_json::json!({
+        "reason": body.reason,
+        "operations": body.operations,
+        "from_version": m.plan_version,
+    });
+    let version = state
+        .store
+        .amend_mission(
+            &id,
+            m.revision,
+            &to_json(&amended),
+            &record.to_string(),
+            &caller.author(),
+            &crate::service::now_rfc3339(),
+        )
+        .await?;
+    if version.is_none() {
+        return Err(Problem::conflict(format!(
+            "mission {id} changed while this amendment was checked; try again"
+        )));
+    }
+    let forecast = state.replan(&id, "amendment", None).await?.map(|f| f.view);
+    let m = find_mission(&state, &id).await?;
+    Ok(Json(AmendmentResult {
+        mission: mission_view(&state, m).await?,
+        forecast,
+    }))
+}
+
+#[utoipa::path(get, path = "/v1/missions/{id}/plans", tag = "missions", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id")),
+    responses((status = 200, description = "Every version of the plan, oldest first", body = [PlanVersionView]),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission", body = Problem)))]
+pub async fn plans(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+) -> ApiResult<Json<Vec<PlanVersionView>>> {
+    caller.require_pilot()?;
+    find_mission(&state, &id).await?;
+    let rows = state.store.plan_versions(&id).await?;
+    Ok(Json(rows.iter().map(plan_view).collect::<ApiResult<_>>()?))
+}
+
+fn plan_view(r: &PlanVersionRow) -> ApiResult<PlanVersionView> {
+    Ok(PlanVersionView {
+        version: r.version,
+        plan: from_json("mission plan", &r.plan)?,
+        amendment: r
+            .amendment
+            .as_deref()
+            .map(|a| from_json("amendment", a))
+            .transpose()?,
+        author: r.author.clone(),
+        created_at: r.created_at.clone(),
+    })
+}
+
+#[utoipa::path(get, path = "/v1/missions/{id}/plans/{version}", tag = "missions", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id"), ("version" = i64, Path, description = "Plan version (1 is the original)")),
+    responses((status = 200, description = "That version", body = PlanVersionView),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission or version", body = Problem)))]
+pub async fn plan(
+    State(state): State<AppState>,
+    caller: Caller,
+    axum::extract::Path((id, version)): axum::extract::Path<(String, String)>,
+) -> ApiResult<Json<PlanVersionView>> {
+    caller.require_pilot()?;
+    let version: i64 = version
+        .parse()
+        .map_err(|_| Problem::not_found(format!("plan version `{version}` is not a number")))?;
+    let row = state
+        .store
+        .plan_version(&id, version)
+        .await?
+        .ok_or_else(|| Problem::not_found(format!("mission {id} has no plan version {version}")))?;
+    Ok(Json(plan_view(&row)?))
+}
+
+#[utoipa::path(get, path = "/v1/missions/{id}/events", tag = "missions", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id")),
+    responses((status = 200, description = "Who did what, when", body = [MissionEventView]),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission", body = Problem)))]
+pub async fn events(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+) -> ApiResult<Json<Vec<MissionEventView>>> {
+    caller.require_pilot()?;
+    find_mission(&state, &id).await?;
+    let rows: Vec<MissionEventRow> = state.store.mission_events(&id).await?;
+    Ok(Json(
+        rows.into_iter()
+            .map(|e| MissionEventView {
+                action: e.action,
+                detail: e.detail,
+                author: e.author,
+                created_at: e.created_at,
+            })
+            .collect(),
+    ))
+}
+
+#[utoipa::path(get, path = "/v1/missions/{id}/forecast", tag = "forecasts", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id")),
+    responses((status = 200, description = "The newest forecast", body = ForecastView),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission, or not started", body = Problem)))]
+pub async fn forecast(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+) -> ApiResult<Json<ForecastView>> {
+    caller.require_pilot()?;
+    find_mission(&state, &id).await?;
+    let f = state
+        .latest_forecast(&id)
+        .await?
+        .ok_or_else(|| Problem::not_found(format!("mission {id} has no forecast yet: start it")))?;
+    Ok(Json(f.view))
+}
+
+#[utoipa::path(get, path = "/v1/missions/{id}/forecasts", tag = "forecasts", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id")),
+    responses((status = 200, description = "Every forecast, oldest first", body = [ForecastSummary]),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission", body = Problem)))]
+pub async fn forecasts(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+) -> ApiResult<Json<Vec<ForecastSummary>>> {
+    caller.require_pilot()?;
+    find_mission(&state, &id).await?;
+    let rows = state.store.forecasts(&id).await?;
+    let mut out = Vec::with_capacity(rows.len());
+    for r in rows {
+        let f: crate::service::engine::StoredForecast = from_json("forecast", &r.body)?;
+        out.push(ForecastSummary {
+            id: r.id,
+            created_at: r.created_at,
+            trigger: r.trigger,
+            surfacing_id: r.surfacing_id,
+            plan_version: r.plan_version,
+            end_time: f.view.end.time.clone(),
+            end_energy_left_percent: f.view.end.end.energy_left_percent,
+            plan_complete: f.view.end.end.plan_complete,
+            warnings: f.view.warnings.len(),
+        });
+    }
+    Ok(Json(out))
+}
+
+#[utoipa::path(get, path = "/v1/missions/{id}/track", tag = "forecasts", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Mission id"), TrackQuery),
+    responses((status = 200, description = "GeoJSON FeatureCollection: the observed track and the latest forecast tracks", content_type = "application/geo+json", body = Object),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such mission", body = Problem)))]
+pub async fn track(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(id): PathId,
+    Query(q): Query<TrackQuery>,
+) -> ApiResult<axum::response::Response> {
+    use axum::response::IntoResponse;
+    use geojson::{Feature, FeatureCollection, Geometry, JsonObject, Value};
+    caller.require_pilot()?;
+    find_mission(&state, &id).await?;
+    let surfacings = state.store.surfacings(&id).await?;
+    let observed: Vec<Vec<f64>> = surfacings
+        .iter()
+        .filter(|s| s.flag.is_none())
+        .map(|s| vec![s.lon_deg, s.lat_deg])
+        .collect();
+    let mut features = Vec::new();
+    let mut props = JsonObject::new();
+    props.insert("kind".into(), "observed".into());
+    props.insert("surfacings".into(), observed.len().into());
+    features.push(Feature {
+        geometry: Some(Geometry::new(if observed.len() == 1 {
+            Value::Point(observed[0].clone())
+        } else {
+            Value::LineString(observed)
+        })),
+        properties: Some(props),
+        ..Default::default()
+    });
+    let rows = state.store.forecasts(&id).await?;
+    let keep = q.forecasts.unwrap_or(10).min(1000);
+    for r in rows.iter().rev().take(keep).rev() {
+        let f: crate::service::engine::StoredForecast = from_json("forecast", &r.body)?;
+        let line: Vec<Vec<f64>> = f.track.iter().map(|p| vec![p[2], p[1]]).collect();
+        let mut props = JsonObject::new();
+        props.insert("kind".into(), "forecast".into());
+        props.insert("forecast_id".into(), r.id.clone().into());
+        props.insert("created_at".into(), r.created_at.clone().into());
+        props.insert("trigger".into(), r.trigger.clone().into());
+        props.insert(
+            "times".into(),
+            serde_json::Value::from(
+                f.track
+                    .iter()
+                    .map(|p| crate::report::rfc3339(p[0]))
+                    .collect::<Vec<_>>(),
+            ),
+        );
+        props.insert(
+            "battery_left_percent".into(),
+            serde_json::Value::from(f.track.iter().map(|p| p[3]).collect::<Vec<_>>()),
+        );
+        features.push(Feature {
+            geometry: Some(Geometry::new(if line.len() == 1 {
+                Value::Point(line[0].clone())
+            } else {
+                Value::LineString(line)
+            })),
+            properties: Some(props),
+            ..Default::default()
+        });
+    }
+    let fc = FeatureCollection {
+        bbox: None,
+        features,
+        foreign_members: None,
+    };
+    Ok((
+        [(axum::http::header::CONTENT_TYPE, "application/geo+json")],
+        fc.to_string(),
+    )
+        .into_response())
+}

@@ -1,0 +1,485 @@
+//! `POST /v1/gliders/{id}/surfacings`: a glider at the surface, answered with the heading to
+//! steer and the forecast of the rest of its mission.
+//!
+//! A report is identified by what the glider measured (time, fix, dive), so a retransmission
+//! finds the first copy and gets the same answer. A report older than the newest one is stored
+//! in its place in time but does not move the model (its cycle is behind the glider); a fix
+//! implying an impossible speed is stored, flagged and not used. Both are answered with the
+//! forecast in force.
+
+use super::{check_position, parse_time};
+use crate::geo::{GeoPoint, distance_m};
+use crate::service::AppState;
+use crate::service::auth::Caller;
+use crate::service::engine::{ForecastView, LastCycleView, StoredForecast};
+use crate::service::extract::{JsonBody, PathId};
+use crate::service::problem::{ApiResult, Problem};
+use crate::store::surfacings::{Recorded, SurfacingRow};
+use crate::store::{from_json, new_id, to_json};
+use crate::supervision::{Fix, ModelState};
+use axum::Json;
+use axum::extract::State;
+use axum::http::{HeaderMap, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use utoipa::ToSchema;
+
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PositionBody {
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+}
+
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CurrentBody {
+    pub east_mps: f64,
+    pub north_mps: f64,
+}
+
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FixQuality {
+    pub hdop: Option<f64>,
+    pub satellites: Option<u32>,
+}
+
+/// What the glider (its management system) reports at a surfacing.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SurfacingBody {
+    /// GPS fix time, RFC 3339.
+    pub time: String,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    pub fix_quality: Option<FixQuality>,
+    /// Dives completed.
+    pub dive: u32,
+    /// Battery left, percent (give this, `energy_used_wh`, or both).
+    pub battery_percent: Option<f64>,
+    /// Energy used since launch, Wh.
+    pub energy_used_wh: Option<f64>,
+    pub voltage_v: Option<f64>,
+    /// Where the glider's dead reckoning put it.
+    pub dead_reckoned: Option<PositionBody>,
+    /// The glider's own estimate of the current over the last cycle.
+    pub current: Option<CurrentBody>,
+    /// Heading flown over the last cycle, degrees.
+    pub heading_deg: Option<f64>,
+    /// Segment being flown (0-based), if the glider knows.
+    pub segment: Option<usize>,
+}
+
+/// How a report was used.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct SurfacingView {
+    pub id: String,
+    pub glider_id: String,
+    pub mission_id: String,
+    pub time: String,
+    pub dive: u32,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// `used`, `late` (older than the newest report: stored, not used) or `rejected`
+    /// (implausible: stored, flagged, not used).
+    pub status: String,
+    pub flag: Option<String>,
+    pub received_at: String,
+}
+
+/// The answer to a surfacing.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct SurfacingAnswer {
+    pub surfacing: SurfacingView,
+    pub forecast: ForecastView,
+}
+
+/// Identifies a report across retransmissions.
+fn report_key(time_s: f64, p: GeoPoint, dive: u32) -> String {
+    let text = format!(
+        "{}|{:.7}|{:.7}|{dive}",
+        (time_s * 1000.0).round() as i64,
+        p.lat_deg,
+        p.lon_deg
+    );
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .take(16)
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+struct Checked {
+    fix: Fix,
+    body: SurfacingBody,
+}
+
+fn check(body: SurfacingBody, capacity_j: f64) -> ApiResult<Checked> {
+    let time_s = parse_time("time", &body.time)?;
+    let position = check_position("lat_deg", body.lat_deg, "lon_deg", body.lon_deg)?;
+    let energy_used_j = match (body.energy_used_wh, body.battery_percent) {
+        (Some(wh), _) => {
+            if !(wh.is_finite() && wh >= 0.0) {
+                return Err(Problem::invalid(
+                    "energy_used_wh",
+                    format!("{wh} Wh must be zero or positive"),
+                ));
+            }
+            wh * 3600.0
+        }
+        (None, Some(p)) => {
+            if !(p.is_finite() && (0.0..=100.0).contains(&p)) {
+                return Err(Problem::invalid(
+                    "battery_percent",
+                    format!("{p} % is outside 0..100"),
+                ));
+            }
+            capacity_j * (1.0 - p / 100.0)
+        }
+        (None, None) => {
+            return Err(Problem::invalid(
+                "battery_percent",
+                "give the battery left (`battery_percent`) or the energy used (`energy_used_wh`)",
+            ));
+        }
+    };
+    if let Some(p) = body.battery_percent {
+        if !(p.is_finite() && (0.0..=100.0).contains(&p)) {
+            return Err(Problem::invalid(
+                "battery_percent",
+                format!("{p} % is outside 0..100"),
+            ));
+        }
+    }
+    if let Some(v) = body.voltage_v {
+        if !(v.is_finite() && v >= 0.0 && v < 1000.0) {
+            return Err(Problem::invalid(
+                "voltage_v",
+                format!("{v} V is not a battery voltage"),
+            ));
+        }
+    }
+    let dead_reckoned = body
+        .dead_reckoned
+        .map(|d| {
+            check_position(
+                "dead_reckoned.lat_deg",
+                d.lat_deg,
+                "dead_reckoned.lon_deg",
+                d.lon_deg,
+            )
+        })
+        .transpose()?;
+    let glider_current = match body.current {
+        Some(c) => {
+            if !(c.east_mps.is_finite()
+                && c.north_mps.is_finite()
+                && c.east_mps.hypot(c.north_mps) < 10.0)
+            {
+                return Err(Problem::invalid(
+                    "current",
+                    "the current must be finite and under 10 m/s",
+                ));
+            }
+            Some(crate::env::Current {
+                east_mps: c.east_mps,
+                north_mps: c.north_mps,
+            })
+        }
+        None => None,
+    };
+    if let Some(h) = body.heading_deg {
+        if !(h.is_finite() && (-360.0..=720.0).contains(&h)) {
+            return Err(Problem::invalid(
+                "heading_deg",
+                format!("{h} is not a heading"),
+            ));
+        }
+    }
+    if let Some(q) = body.fix_quality {
+        if let Some(h) = q.hdop {
+            if !(h.is_finite() && h >= 0.0) {
+                return Err(Problem::invalid(
+                    "fix_quality.hdop",
+                    format!("{h} is not a dilution of precision"),
+                ));
+            }
+        }
+    }
+    Ok(Checked {
+        fix: Fix {
+            time_s,
+            position,
+            energy_used_j,
+            dive: body.dive,
+            segment: body.segment,
+            dead_reckoned,
+            glider_current,
+            heading_deg: body.heading_deg,
+        },
+        body,
+    })
+}
+
+/// Why a fix cannot be right, given the used fixes around it in time.
+fn implausible(fix: &Fix, history: &[SurfacingRow], max_speed_mps: f64) -> Option<String> {
+    let used: Vec<&SurfacingRow> = history.iter().filter(|s| s.flag.is_none()).collect();
+    let before = used.iter().rev().find(|s| s.time_s < fix.time_s);
+    let after = used.iter().find(|s| s.time_s > fix.time_s);
+    for neighbour in [before, after].into_iter().flatten() {
+        let p = GeoPoint::new(neighbour.lat_deg, neighbour.lon_deg);
+        let d = distance_m(p, fix.position);
+        let dt = (fix.time_s - neighbour.time_s).abs();
+        let speed = d / dt.max(1.0);
+        if speed > max_speed_mps && d > 500.0 {
+            return Some(format!(
+                "implausible fix: {:.0} m in {:.0} s from the fix at {} is {:.1} m/s, more than {max_speed_mps} m/s",
+                d,
+                dt,
+                crate::report::rfc3339(neighbour.time_s),
+                speed
+            ));
+        }
+    }
+    None
+}
+
+fn answer(row: &SurfacingRow, forecast: ForecastView, duplicate: bool) -> ApiResult<Response> {
+    let body: SurfacingBody = from_json("surfacing", &row.report)?;
+    let status = match row.flag.as_deref() {
+        None => "used",
+        Some(f) if f.starts_with("late") => "late",
+        Some(_) => "rejected",
+    };
+    let view = SurfacingView {
+        id: row.id.clone(),
+        glider_id: row.glider_id.clone(),
+        mission_id: row.mission_id.clone(),
+        time: body.time,
+        dive: body.dive,
+        lat_deg: row.lat_deg,
+        lon_deg: row.lon_deg,
+        status: status.into(),
+        flag: row.flag.clone(),
+        received_at: row.received_at.clone(),
+    };
+    let mut headers = HeaderMap::new();
+    headers.insert(
+        "glidepath-duplicate",
+        HeaderValue::from_static(if duplicate { "true" } else { "false" }),
+    );
+    let code = if duplicate {
+        StatusCode::OK
+    } else {
+        StatusCode::CREATED
+    };
+    Ok((
+        code,
+        headers,
+        Json(SurfacingAnswer {
+            surfacing: view,
+            forecast,
+        }),
+    )
+        .into_response())
+}
+
+async fn stored_answer(state: &AppState, row: &SurfacingRow) -> ApiResult<Response> {
+    let forecast_id = row
+        .forecast_id
+        .as_deref()
+        .ok_or_else(|| Problem::internal("a stored surfacing without its answer"))?;
+    let f = state
+        .store
+        .forecast(forecast_id)
+        .await?
+        .ok_or_else(|| Problem::internal("a surfacing's forecast is missing"))?;
+    let f: StoredForecast = from_json("forecast", &f.body)?;
+    answer(row, f.view, true)
+}
+
+#[utoipa::path(post, path = "/v1/gliders/{id}/surfacings", tag = "surfacings",
+    request_body = SurfacingBody, security(("bearer" = [])),
+    params(("id" = String, Path, description = "Glider id or name")),
+    responses((status = 201, description = "Stored; the heading and the forecast", body = SurfacingAnswer),
+        (status = 200, description = "A retransmission: the answer the first copy got", body = SurfacingAnswer),
+        (status = 400, description = "Not JSON", body = Problem),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "A token of another glider", body = Problem),
+        (status = 404, description = "No such glider", body = Problem),
+        (status = 409, description = "The glider flies no mission", body = Problem),
+        (status = 413, description = "Body too large", body = Problem),
+        (status = 422, description = "Invalid field (NaN or out-of-range coordinates, …)", body = Problem)))]
+pub async fn post(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(glider): PathId,
+    JsonBody(body): JsonBody<SurfacingBody>,
+) -> ApiResult<Response> {
+    let glider = state
+        .store
+        .glider(&glider)
+        .await?
+        .ok_or_else(|| Problem::not_found(format!("no glider `{glider}`")))?;
+    caller.require_ingest_for(&glider.id)?;
+    tracing::Span::current().record("glider", glider.id.as_str());
+    let mission = state
+        .store
+        .current_mission_of(&glider.id)
+        .await?
+        .ok_or_else(|| {
+            Problem::conflict(format!(
+                "glider {} flies no active mission: start one before posting surfacings",
+                glider.name
+            ))
+        })?;
+    tracing::Span::current().record("mission", mission.id.as_str());
+    let ctx = state.mission_context(mission.clone()).await?;
+    let checked = check(body, ctx.resolved.battery_energy_j)?;
+    let fix = checked.fix;
+    let key = report_key(fix.time_s, fix.position, fix.dive);
+    if let Some(first) = state.store.surfacing_by_key(&glider.id, &key).await? {
+        return stored_answer(&state, &first).await;
+    }
+    // One surfacing of a mission at a time on this server; the revision check in the store
+    // covers other servers.
+    let lock = state.engine.mission_lock(&mission.id);
+    let _guard = lock.lock().await;
+    for _ in 0..8 {
+        if let Some(first) = state.store.surfacing_by_key(&glider.id, &key).await? {
+            return stored_answer(&state, &first).await;
+        }
+        let mission = state
+            .store
+            .mission(&mission.id)
+            .await?
+            .ok_or_else(|| Problem::not_found("the mission disappeared"))?;
+        let revision = mission.revision;
+        let ctx = state.mission_context(mission).await?;
+        let history = state.store.surfacings(&ctx.mission.id).await?;
+        let latest = state.latest_forecast(&ctx.mission.id).await?;
+        let model = latest
+            .as_ref()
+            .map(|f| f.model.clone())
+            .unwrap_or_else(ModelState::default);
+        let newest_used = history
+            .iter()
+            .filter(|s| s.flag.is_none())
+            .map(|s| s.time_s)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let flag = if let Some(why) = implausible(&fix, &history, state.config.max_ground_speed_mps)
+        {
+            Some(why)
+        } else if fix.time_s <= newest_used
+            || model
+                .last_fix
+                .is_some_and(|l| fix.time_s <= l.time_s && !history.is_empty())
+        {
+            Some(format!(
+                "late: older than the newest surfacing ({}); stored in time order, not used for the forecast",
+                crate::report::rfc3339(newest_used)
+            ))
+        } else {
+            None
+        };
+        let surfacing_id = new_id();
+        let (forecast_row, view) = match (&flag, &latest) {
+            (None, _) => {
+                let mut model = model.clone();
+                let observation = model.assimilate(&ctx.resolved, &fix);
+                let (stored, row) = state
+                    .compute_forecast(
+                        &ctx,
+                        model,
+                        Some(LastCycleView::from(observation)),
+                        "surfacing",
+                        Some(surfacing_id.clone()),
+                        None,
+                    )
+                    .await?;
+                (Some(row), stored.view)
+            }
+            (Some(_), Some(latest)) => (None, latest.view.clone()),
+            (Some(why), None) => {
+                return Err(Problem::invalid("lat_deg", why.clone()));
+            }
+        };
+        let row = SurfacingRow {
+            id: surfacing_id,
+            glider_id: glider.id.clone(),
+            mission_id: ctx.mission.id.clone(),
+            report_key: key.clone(),
+            time_s: fix.time_s,
+            dive: fix.dive as i64,
+            lat_deg: fix.position.lat_deg,
+            lon_deg: fix.position.lon_deg,
+            report: to_json(&checked.body),
+            flag,
+            forecast_id: Some(
+                forecast_row
+                    .as_ref()
+                    .map_or(view.id.clone(), |f| f.id.clone()),
+            ),
+            received_at: crate::service::now_rfc3339(),
+        };
+        match state
+            .store
+            .record_surfacing(revision, &row, forecast_row.as_ref())
+            .await?
+        {
+            Recorded::Stored => return answer(&row, view, false),
+            Recorded::Duplicate(first) => return stored_answer(&state, &first).await,
+            Recorded::Stale => continue,
+        }
+    }
+    Err(Problem::conflict(
+        "the mission kept changing while this surfacing was processed; send it again",
+    ))
+}
+
+#[utoipa::path(get, path = "/v1/gliders/{id}/surfacings", tag = "surfacings", security(("bearer" = [])),
+    params(("id" = String, Path, description = "Glider id or name")),
+    responses((status = 200, description = "The glider's surfacings in its current (or last) mission, in time order", body = [SurfacingView]),
+        (status = 401, description = "No or unknown token", body = Problem),
+        (status = 403, description = "An ingest token", body = Problem),
+        (status = 404, description = "No such glider", body = Problem)))]
+pub async fn list(
+    State(state): State<AppState>,
+    caller: Caller,
+    PathId(glider): PathId,
+) -> ApiResult<Json<Vec<SurfacingView>>> {
+    caller.require_pilot()?;
+    let glider = state
+        .store
+        .glider(&glider)
+        .await?
+        .ok_or_else(|| Problem::not_found(format!("no glider `{glider}`")))?;
+    let mut out = Vec::new();
+    for m in state.store.list_missions(None).await? {
+        if m.glider_id.as_deref() != Some(glider.id.as_str()) {
+            continue;
+        }
+        for s in state.store.surfacings(&m.id).await? {
+            let body: SurfacingBody = from_json("surfacing", &s.report)?;
+            out.push(SurfacingView {
+                status: match s.flag.as_deref() {
+                    None => "used".into(),
+                    Some(f) if f.starts_with("late") => "late".into(),
+                    Some(_) => "rejected".into(),
+                },
+                id: s.id,
+                glider_id: s.glider_id,
+                mission_id: s.mission_id,
+                time: body.time,
+                dive: body.dive,
+                lat_deg: s.lat_deg,
+                lon_deg: s.lon_deg,
+                flag: s.flag,
+                received_at: s.received_at,
+            });
+        }
+    }
+    Ok(Json(out))
+}

@@ -1,0 +1,162 @@
+//! Service configuration: built-in defaults, then a TOML file, then `GLIDEPATH_…` environment
+//! variables, then command-line flags (each layer overrides the one before).
+
+use figment::Figment;
+use figment::providers::{Env, Format, Serialized, Toml};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Everything `glidepath serve` can be told; `config/glidepath.example.toml` documents it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServiceConfig {
+    /// Address to listen on (`127.0.0.1:0` picks a free port).
+    pub listen: String,
+    /// `sqlite:PATH` (created on first start) or `postgres://user@host/db`.
+    pub database_url: String,
+    /// Largest request body accepted, bytes.
+    pub max_body_bytes: usize,
+    /// A request still running after this long is answered 503, s.
+    pub request_timeout_s: f64,
+    /// How often idle servers look for queued jobs, s.
+    pub job_poll_interval_s: f64,
+    /// Replan every active mission this often (0: only when a new dataset arrives), s.
+    pub replan_interval_s: f64,
+    /// A running job whose server has not finished it in this long is queued again, s.
+    pub job_timeout_s: f64,
+    /// A fix implying a faster ground speed since the previous one is flagged, m/s.
+    pub max_ground_speed_mps: f64,
+    /// Where downloaded datasets are kept.
+    pub data_dir: PathBuf,
+    /// `text` or `json` log lines.
+    pub log_format: String,
+    /// Log filter (`info`, `glidepath=debug,tower_http=info`, …); `RUST_LOG` overrides it.
+    pub log_level: String,
+    /// Worker threads for forecasts (0: one per core).
+    pub forecast_threads: usize,
+}
+
+impl Default for ServiceConfig {
+    fn default() -> Self {
+        Self {
+            listen: "127.0.0.1:8080".into(),
+            database_url: "sqlite:glidepath.db".into(),
+            max_body_bytes: 1 << 20,
+            request_timeout_s: 30.0,
+            job_poll_interval_s: 1.0,
+            replan_interval_s: 6.0 * 3600.0,
+            job_timeout_s: 600.0,
+            max_ground_speed_mps: 3.0,
+            data_dir: PathBuf::from("glidepath-data"),
+            log_format: "text".into(),
+            log_level: "info".into(),
+            forecast_threads: 0,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("service configuration: {0}")]
+pub struct ConfigError(String);
+
+impl ServiceConfig {
+    /// Defaults, then `file` (which must exist when given), then the environment.
+    pub fn load(file: Option<&Path>) -> Result<Self, ConfigError> {
+        Self::load_from(file, Env::prefixed("GLIDEPATH_"))
+    }
+
+    fn load_from(file: Option<&Path>, env: Env) -> Result<Self, ConfigError> {
+        let mut figment = Figment::from(Serialized::defaults(ServiceConfig::default()));
+        if let Some(path) = file {
+            if !path.is_file() {
+                return Err(ConfigError(format!(
+                    "configuration file {} does not exist (copy config/glidepath.example.toml)",
+                    path.display()
+                )));
+            }
+            figment = figment.merge(Toml::file(path));
+        }
+        // The admin token is a secret read on its own, not a setting.
+        let config: ServiceConfig = figment
+            .merge(env.ignore(&["ADMIN_TOKEN", "SHARED_DATA", "TEST_POSTGRES_URL"]))
+            .extract()
+            .map_err(|e| ConfigError(e.to_string()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError(format!("`{name}` must be positive, got {v}")))
+            }
+        };
+        positive("request_timeout_s", self.request_timeout_s)?;
+        positive("job_poll_interval_s", self.job_poll_interval_s)?;
+        positive("job_timeout_s", self.job_timeout_s)?;
+        positive("max_ground_speed_mps", self.max_ground_speed_mps)?;
+        if !(self.replan_interval_s.is_finite() && self.replan_interval_s >= 0.0) {
+            return Err(ConfigError(format!(
+                "`replan_interval_s` must be zero or positive, got {}",
+                self.replan_interval_s
+            )));
+        }
+        if self.max_body_bytes < 1024 {
+            return Err(ConfigError(format!(
+                "`max_body_bytes` must be at least 1024, got {}",
+                self.max_body_bytes
+            )));
+        }
+        if !matches!(self.log_format.as_str(), "text" | "json") {
+            return Err(ConfigError(format!(
+                "`log_format` must be `text` or `json`, got `{}`",
+                self.log_format
+            )));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layers_override_in_order() {
+        figment::Jail::expect_with(|jail| {
+            jail.create_file(
+                "glidepath.toml",
+                "listen = \"0.0.0.0:9000\"\nmax_ground_speed_mps = 2.5\n",
+            )?;
+            jail.set_env("GLIDEPATH_LISTEN", "127.0.0.1:7000");
+            let c = ServiceConfig::load(Some(Path::new("glidepath.toml"))).unwrap();
+            assert_eq!(c.listen, "127.0.0.1:7000");
+            assert_eq!(c.max_ground_speed_mps, 2.5);
+            assert_eq!(c.database_url, "sqlite:glidepath.db");
+            jail.set_env("GLIDEPATH_ADMIN_TOKEN", "secret");
+            assert!(ServiceConfig::load(None).is_ok());
+            jail.set_env("GLIDEPATH_REQUEST_TIMEOUT_S", "-1");
+            let e = ServiceConfig::load(None).unwrap_err().to_string();
+            assert!(e.contains("request_timeout_s"), "{e}");
+            Ok(())
+        });
+    }
+
+    #[test]
+    fn unknown_keys_and_missing_files_are_named() {
+        figment::Jail::expect_with(|jail| {
+            jail.create_file("bad.toml", "listne = \"x\"\n")?;
+            let e = ServiceConfig::load(Some(Path::new("bad.toml")))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("listne"), "{e}");
+            let e = ServiceConfig::load(Some(Path::new("missing.toml")))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("missing.toml"), "{e}");
+            Ok(())
+        });
+    }
+}

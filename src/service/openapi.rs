@@ -1,0 +1,55 @@
+//! The OpenAPI document, generated from the handlers' annotations (utoipa). `openapi.yaml` at
+//! the repository root is this document; a test fails when they differ.
+
+use super::api::{datasets, gliders, missions, simulations, surfacings, tokens};
+use utoipa::OpenApi;
+use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "glidepath supervision service",
+        description = "Surfacings in, headings to steer and mission forecasts out. Every /v1 endpoint needs `Authorization: Bearer <token>`; errors are application/problem+json.",
+        license(name = "Apache-2.0")
+    ),
+    paths(
+        tokens::create, tokens::list, tokens::revoke,
+        gliders::register, gliders::list, gliders::get,
+        surfacings::post, surfacings::list,
+        missions::create, missions::list, missions::get, missions::assign, missions::start,
+        missions::pause, missions::end, missions::amend, missions::plans, missions::plan,
+        missions::events, missions::forecast, missions::forecasts, missions::track,
+        simulations::create, simulations::list, simulations::get, simulations::cancel,
+        datasets::register, datasets::list, datasets::get, datasets::jobs,
+    ),
+    modifiers(&BearerAuth),
+    tags(
+        (name = "surfacings", description = "What gliders report, and the answers"),
+        (name = "forecasts", description = "Forecasts of the rest of a mission"),
+        (name = "missions", description = "Plans and their life cycle"),
+        (name = "gliders", description = "Registered vehicles"),
+        (name = "simulations", description = "Ad hoc runs as background jobs"),
+        (name = "datasets", description = "Current forecasts and bathymetry; background jobs"),
+        (name = "tokens", description = "API tokens (admin)"),
+    )
+)]
+pub struct ApiDoc;
+
+struct BearerAuth;
+
+impl utoipa::Modify for BearerAuth {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        let components = openapi.components.get_or_insert_with(Default::default);
+        components.add_security_scheme(
+            "bearer",
+            SecurityScheme::Http(HttpBuilder::new().scheme(HttpAuthScheme::Bearer).build()),
+        );
+    }
+}
+
+/// The document as YAML, as served at `/openapi.yaml` and checked in at the root.
+pub fn yaml() -> String {
+    ApiDoc::openapi()
+        .to_yaml()
+        .unwrap_or_else(|e| format!("# cannot render the OpenAPI document: {e}\n"))
+}

@@ -1,0 +1,209 @@
+//! Background work shared by every server on the database: queued jobs (replanning after a
+//! new dataset or an amendment, ad hoc simulations, dataset downloads) and the periodic replan.
+//! Each job is claimed by exactly one server (see [`crate::store::jobs`]).
+
+use super::AppState;
+use super::api::datasets::{queue_replans, read_coverage};
+use super::engine::{resolve_plan, vehicle_for};
+use crate::dive::NoSteps;
+use crate::env::analytic::{DeepOcean, UniformCurrent};
+use crate::env::{Current, Environment};
+use crate::mission::{MissionPlan, MissionState, run_mission};
+use crate::store::jobs::JobRow;
+use std::time::Duration;
+use tokio::sync::watch;
+
+/// Runs until `stop` turns true; a job being run is finished first.
+pub async fn run(state: AppState, stop: &mut watch::Receiver<bool>) {
+    let poll = Duration::from_secs_f64(state.config.job_poll_interval_s);
+    let mut ticks: u64 = 0;
+    loop {
+        if *stop.borrow() {
+            break;
+        }
+        if ticks % 30 == 0 {
+            let cutoff = chrono::Utc::now()
+                - chrono::Duration::milliseconds((state.config.job_timeout_s * 1000.0) as i64);
+            let cutoff = cutoff.to_rfc3339_opts(chrono::SecondsFormat::Micros, true);
+            if let Ok(n) = state.store.requeue_stale_jobs(&cutoff).await {
+                if n > 0 {
+                    tracing::warn!(jobs = n, "requeued jobs whose server stopped running them");
+                }
+            }
+        }
+        ticks += 1;
+        if state.config.replan_interval_s > 0.0 {
+            match state
+                .store
+                .claim_schedule("replan-all", super::now_s(), state.config.replan_interval_s)
+                .await
+            {
+                Ok(true) => periodic_replan(&state).await,
+                Ok(false) => {}
+                Err(e) => tracing::warn!(error = %e, "cannot read the schedule"),
+            }
+        }
+        match state
+            .store
+            .claim_job(&state.server_id, &super::now_rfc3339())
+            .await
+        {
+            Ok(Some(job)) => {
+                run_job(&state, job).await;
+                continue;
+            }
+            Ok(None) => {}
+            Err(e) => tracing::warn!(error = %e, "cannot claim a job"),
+        }
+        tokio::select! {
+            _ = tokio::time::sleep(poll) => {},
+            _ = stop.changed() => {},
+        }
+    }
+}
+
+async fn periodic_replan(state: &AppState) {
+    let now = super::now_rfc3339();
+    let mut queued = 0;
+    for status in ["active", "paused"] {
+        let Ok(missions) = state.store.list_missions(Some(status)).await else {
+            return;
+        };
+        for m in missions {
+            let payload = serde_json::json!({"mission_id": m.id, "reason": "periodic"});
+            if state
+                .store
+                .enqueue_job("replan", &payload.to_string(), &now)
+                .await
+                .is_ok()
+            {
+                queued += 1;
+            }
+        }
+    }
+    tracing::info!(jobs = queued, "periodic replanning queued");
+}
+
+#[tracing::instrument(skip_all, fields(job = %job.id, kind = %job.kind))]
+async fn run_job(state: &AppState, job: JobRow) {
+    state.metrics.jobs_run.inc();
+    let outcome = match job.kind.as_str() {
+        "replan" => replan(state, &job).await,
+        "simulation" => simulate(state, &job).await,
+        "fetch" => fetch(state, &job).await,
+        other => Err(format!("unknown job kind `{other}`")),
+    };
+    let now = super::now_rfc3339();
+    let result = match &outcome {
+        Ok(r) => Ok(r.as_str()),
+        Err(e) => {
+            tracing::warn!(error = %e, "job failed");
+            Err(e.as_str())
+        }
+    };
+    if let Err(e) = state
+        .store
+        .finish_job(&job.id, &state.server_id, result, &now)
+        .await
+    {
+        tracing::error!(error = %e, "cannot record the end of a job");
+    }
+}
+
+fn payload_field(job: &JobRow, name: &str) -> Result<String, String> {
+    let v: serde_json::Value =
+        serde_json::from_str(&job.payload).map_err(|e| format!("job payload: {e}"))?;
+    v.get(name)
+        .and_then(|x| x.as_str())
+        .map(str::to_string)
+        .ok_or_else(|| format!("job payload has no `{name}`"))
+}
+
+async fn replan(state: &AppState, job: &JobRow) -> Result<String, String> {
+    let mission_id = payload_field(job, "mission_id")?;
+    let f = state
+        .replan(&mission_id, "replan", Some(job.id.clone()))
+        .await
+        .map_err(|p| p.detail)?;
+    Ok(match f {
+        Some(f) => serde_json::json!({"forecast_id": f.view.id, "mission_id": mission_id}),
+        None => serde_json::json!({"mission_id": mission_id, "skipped": "mission not being flown"}),
+    }
+    .to_string())
+}
+
+async fn simulate(state: &AppState, job: &JobRow) -> Result<String, String> {
+    let v: serde_json::Value =
+        serde_json::from_str(&job.payload).map_err(|e| format!("job payload: {e}"))?;
+    let plan: MissionPlan = serde_json::from_value(v["plan"].clone()).map_err(|e| e.to_string())?;
+    let glider = match v["glider_id"].as_str() {
+        Some(id) => state.store.glider(id).await.map_err(|e| e.to_string())?,
+        None => None,
+    };
+    let vehicle = vehicle_for(glider.as_ref()).map_err(|p| p.detail)?;
+    let (_, resolved) = resolve_plan(&plan, glider.as_ref(), &vehicle).map_err(|p| p.detail)?;
+    let result = tokio::task::spawn_blocking(move || {
+        let still = UniformCurrent(Current::ZERO);
+        run_mission(
+            &resolved,
+            &vehicle,
+            Environment::new(&still, &DeepOcean),
+            MissionState::at_launch(&resolved),
+            &mut NoSteps,
+        )
+    })
+    .await
+    .map_err(|e| e.to_string())?;
+    Ok(serde_json::json!({
+        "metrics": result.metrics,
+        "surfacings": result.surfacings.len(),
+        "environment": "still water, deep ocean",
+    })
+    .to_string())
+}
+
+async fn fetch(state: &AppState, job: &JobRow) -> Result<String, String> {
+    let id = payload_field(job, "dataset_id")?;
+    let mut row = state
+        .store
+        .dataset(&id)
+        .await
+        .map_err(|e| e.to_string())?
+        .ok_or_else(|| format!("no dataset {id}"))?;
+    let dir = state.config.data_dir.clone();
+    let url = row.source.clone();
+    let target = dir.join(format!("{id}.nc"));
+    let mut r = row.clone();
+    let downloaded = tokio::task::spawn_blocking(move || -> Result<_, String> {
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let partial = target.with_extension("part");
+        let mut response = reqwest::blocking::get(&url)
+            .and_then(|r| r.error_for_status())
+            .map_err(|e| format!("download of {url} failed: {e}"))?;
+        let mut file = std::fs::File::create(&partial).map_err(|e| e.to_string())?;
+        std::io::copy(&mut response, &mut file).map_err(|e| format!("download of {url}: {e}"))?;
+        std::fs::rename(&partial, &target).map_err(|e| e.to_string())?;
+        read_coverage(&mut r, &target)?;
+        Ok(r)
+    })
+    .await
+    .map_err(|e| e.to_string())?;
+    match downloaded {
+        Ok(ready) => {
+            row = ready;
+            state
+                .store
+                .dataset_ready(&row)
+                .await
+                .map_err(|e| e.to_string())?;
+            let jobs = queue_replans(state, &row, "new dataset")
+                .await
+                .map_err(|p| p.detail)?;
+            Ok(serde_json::json!({"dataset_id": id, "replan_jobs": jobs}).to_string())
+        }
+        Err(e) => {
+            let _ = state.store.dataset_failed(&id, &e).await;
+            Err(e)
+        }
+    }
+}
