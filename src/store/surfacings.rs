@@ -32,7 +32,7 @@ pub enum Recorded {
     /// Stored with its forecast.
     Stored,
     /// The same report was already stored (a retransmission): its first copy.
-    Duplicate(SurfacingRow),
+    Duplicate(Box<SurfacingRow>),
     /// The mission changed since the forecast was computed: compute again.
     Stale,
 }
@@ -105,7 +105,7 @@ impl Store {
                     .surfacing_by_key(&surfacing.glider_id, &surfacing.report_key)
                     .await?;
                 match first {
-                    Some(row) => Ok(Recorded::Duplicate(row)),
+                    Some(row) => Ok(Recorded::Duplicate(Box::new(row))),
                     // Cannot happen: the conflict was on this very key.
                     None => Ok(Recorded::Stale),
                 }

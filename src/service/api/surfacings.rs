@@ -154,7 +154,7 @@ fn check(body: SurfacingBody, capacity_j: f64) -> ApiResult<Checked> {
         }
     }
     if let Some(v) = body.voltage_v {
-        if !(v.is_finite() && v >= 0.0 && v < 1000.0) {
+        if !(0.0..1000.0).contains(&v) {
             return Err(Problem::invalid(
                 "voltage_v",
                 format!("{v} V is not a battery voltage"),

@@ -1,0 +1,2309 @@
+openapi: 3.1.0
+info:
+  title: glidepath supervision service
+  description: 'Surfacings in, headings to steer and mission forecasts out. Every /v1 endpoint needs `Authorization: Bearer <token>`; errors are application/problem+json.'
+  license:
+    name: Apache-2.0
+  version: 0.1.0
+paths:
+  /v1/datasets:
+    get:
+      tags:
+      - datasets
+      operationId: list
+      responses:
+        '200':
+          description: Every dataset
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/DatasetView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+    post:
+      tags:
+      - datasets
+      operationId: register
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/NewDataset'
+        required: true
+      responses:
+        '201':
+          description: Registered (ready, or fetching for a URL); replans queued
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DatasetView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid field, or a file glidepath cannot read
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/datasets/{id}:
+    get:
+      tags:
+      - datasets
+      operationId: get
+      parameters:
+      - name: id
+        in: path
+        description: Dataset id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: The dataset
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DatasetView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such dataset
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/gliders:
+    get:
+      tags:
+      - gliders
+      operationId: list
+      responses:
+        '200':
+          description: Every glider
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/GliderView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+    post:
+      tags:
+      - gliders
+      operationId: register
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/NewGlider'
+        required: true
+      responses:
+        '201':
+          description: Registered
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/GliderView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: Not an admin token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The name is taken
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid field
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/gliders/{id}:
+    get:
+      tags:
+      - gliders
+      operationId: get
+      parameters:
+      - name: id
+        in: path
+        description: Glider id or name
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: The glider
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/GliderView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such glider
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/gliders/{id}/surfacings:
+    get:
+      tags:
+      - surfacings
+      operationId: list
+      parameters:
+      - name: id
+        in: path
+        description: Glider id or name
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: The glider's surfacings in its current (or last) mission, in time order
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/SurfacingView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such glider
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+    post:
+      tags:
+      - surfacings
+      operationId: post
+      parameters:
+      - name: id
+        in: path
+        description: Glider id or name
+        required: true
+        schema:
+          type: string
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SurfacingBody'
+        required: true
+      responses:
+        '200':
+          description: 'A retransmission: the answer the first copy got'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SurfacingAnswer'
+        '201':
+          description: Stored; the heading and the forecast
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SurfacingAnswer'
+        '400':
+          description: Not JSON
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: A token of another glider
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such glider
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The glider flies no mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid field (NaN or out-of-range coordinates, …)
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/jobs:
+    get:
+      tags:
+      - datasets
+      operationId: jobs
+      parameters:
+      - name: kind
+        in: path
+        description: '`replan`, `simulation` or `fetch`.'
+        required: true
+        schema:
+          type:
+          - string
+          - 'null'
+      responses:
+        '200':
+          description: Background jobs, oldest first
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/JobView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions:
+    get:
+      tags:
+      - missions
+      operationId: list
+      parameters:
+      - name: status
+        in: path
+        description: '`planned`, `active`, `paused` or `ended`.'
+        required: true
+        schema:
+          type:
+          - string
+          - 'null'
+      responses:
+        '200':
+          description: Missions
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/MissionView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+    post:
+      tags:
+      - missions
+      operationId: create
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/NewMission'
+        required: true
+      responses:
+        '201':
+          description: Created (status `planned`)
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MissionView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid plan, naming the field
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}:
+    get:
+      tags:
+      - missions
+      operationId: get
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: The mission and its current plan
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MissionView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/amendments:
+    post:
+      tags:
+      - missions
+      operationId: amend
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/AmendmentRequest'
+        required: true
+      responses:
+        '200':
+          description: The new plan version (and forecast)
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/AmendmentResult'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The mission ended, or changed meanwhile
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: An operation is invalid, naming it
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/assign:
+    post:
+      tags:
+      - missions
+      operationId: assign
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/Assignment'
+        required: true
+      responses:
+        '200':
+          description: Assigned
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MissionView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The mission is not planned
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Unknown glider, or the plan does not fit it
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/end:
+    post:
+      tags:
+      - missions
+      operationId: end
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Ended
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MissionView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Already ended
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/events:
+    get:
+      tags:
+      - missions
+      operationId: events
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Who did what, when
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/MissionEventView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/forecast:
+    get:
+      tags:
+      - forecasts
+      operationId: forecast
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: The newest forecast
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ForecastView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission, or not started
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/forecasts:
+    get:
+      tags:
+      - forecasts
+      operationId: forecasts
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Every forecast, oldest first
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/ForecastSummary'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/pause:
+    post:
+      tags:
+      - missions
+      operationId: pause
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Paused (surfacings are still taken in)
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MissionView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The mission is not active
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/plans:
+    get:
+      tags:
+      - missions
+      operationId: plans
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Every version of the plan, oldest first
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/PlanVersionView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/plans/{version}:
+    get:
+      tags:
+      - missions
+      operationId: plan
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      - name: version
+        in: path
+        description: Plan version (1 is the original)
+        required: true
+        schema:
+          type: integer
+          format: int64
+      responses:
+        '200':
+          description: That version
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PlanVersionView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission or version
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/start:
+    post:
+      tags:
+      - missions
+      operationId: start
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Active; a first forecast from launch is stored
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MissionView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: No glider, the glider flies another mission, or the mission ended
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/missions/{id}/track:
+    get:
+      tags:
+      - forecasts
+      operationId: track
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      - name: forecasts
+        in: path
+        description: How many of the latest forecast tracks to include (default 10).
+        required: true
+        schema:
+          type:
+          - integer
+          - 'null'
+          minimum: 0
+      responses:
+        '200':
+          description: 'GeoJSON FeatureCollection: the observed track and the latest forecast tracks'
+          content:
+            application/geo+json:
+              schema:
+                type: object
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/simulations:
+    get:
+      tags:
+      - simulations
+      operationId: list
+      responses:
+        '200':
+          description: Every simulation job
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/JobView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+    post:
+      tags:
+      - simulations
+      operationId: create
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/NewSimulation'
+        required: true
+      responses:
+        '202':
+          description: Queued
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid plan, naming the field
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/simulations/{id}:
+    get:
+      tags:
+      - simulations
+      operationId: get
+      parameters:
+      - name: id
+        in: path
+        description: Simulation id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Status, and the result once done
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such simulation
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/simulations/{id}/cancel:
+    post:
+      tags:
+      - simulations
+      operationId: cancel
+      parameters:
+      - name: id
+        in: path
+        description: Simulation id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Cancelled (a running one ends cancelled, without a result)
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such simulation
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/tokens:
+    get:
+      tags:
+      - tokens
+      operationId: list
+      responses:
+        '200':
+          description: Every token (without secrets)
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/TokenView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: Not an admin token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+    post:
+      tags:
+      - tokens
+      operationId: create
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/NewToken'
+        required: true
+      responses:
+        '201':
+          description: The new token, shown once
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/CreatedToken'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: Not an admin token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid field
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/tokens/{id}:
+    delete:
+      tags:
+      - tokens
+      operationId: revoke
+      parameters:
+      - name: id
+        in: path
+        description: Token id
+        required: true
+        schema:
+          type: string
+      responses:
+        '204':
+          description: Revoked
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: Not an admin token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No live token with that id
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+components:
+  schemas:
+    Amendment:
+      oneOf:
+      - type: object
+        description: |-
+          A new waypoint before the target of `segment`: that segment now ends at it and a new one
+          goes on to the old target with the same profiles.
+        required:
+        - segment
+        - waypoint
+        - op
+        properties:
+          op:
+            type: string
+            enum:
+            - insert_waypoint
+          segment:
+            type: integer
+            minimum: 0
+          waypoint:
+            type: object
+      - type: object
+        description: 'Skips the target of `segment`: the glider heads straight for the one after it.'
+        required:
+        - segment
+        - op
+        properties:
+          op:
+            type: string
+            enum:
+            - skip_waypoint
+          segment:
+            type: integer
+            minimum: 0
+      - type: object
+        description: From `from_segment` on, fly these profiles (either or both).
+        required:
+        - from_segment
+        - op
+        properties:
+          from_segment:
+            type: integer
+            minimum: 0
+          navigation_profile:
+            type:
+            - string
+            - 'null'
+          op:
+            type: string
+            enum:
+            - set_profiles
+          payload_profile:
+            type:
+            - string
+            - 'null'
+      - type: object
+        description: Adds (or replaces, by name) a navigation profile.
+        required:
+        - profile
+        - op
+        properties:
+          op:
+            type: string
+            enum:
+            - add_navigation_profile
+          profile:
+            type: object
+      - type: object
+        description: Adds (or replaces, by name) a payload profile.
+        required:
+        - profile
+        - op
+        properties:
+          op:
+            type: string
+            enum:
+            - add_payload_profile
+          profile:
+            type: object
+      description: One change to a plan. Only segments not yet flown may change.
+    AmendmentRequest:
+      type: object
+      required:
+      - operations
+      properties:
+        operations:
+          type: array
+          items:
+            $ref: '#/components/schemas/Amendment'
+        reason:
+          type:
+          - string
+          - 'null'
+          description: Why (kept with the new version).
+      additionalProperties: false
+    AmendmentResult:
+      type: object
+      required:
+      - mission
+      properties:
+        forecast:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/ForecastView'
+            description: The forecast with the new plan (for a mission being flown).
+        mission:
+          $ref: '#/components/schemas/MissionView'
+    Assignment:
+      type: object
+      required:
+      - glider
+      properties:
+        glider:
+          type: string
+          description: Glider id or name.
+      additionalProperties: false
+    CreatedToken:
+      type: object
+      required:
+      - id
+      - token
+      - role
+      - label
+      properties:
+        glider_id:
+          type:
+          - string
+          - 'null'
+        id:
+          type: string
+        label:
+          type: string
+        role:
+          $ref: '#/components/schemas/Role'
+        token:
+          type: string
+          description: 'The secret: shown this once, stored only as a hash.'
+    CurrentBody:
+      type: object
+      required:
+      - east_mps
+      - north_mps
+      properties:
+        east_mps:
+          type: number
+          format: double
+        north_mps:
+          type: number
+          format: double
+      additionalProperties: false
+    CurrentView:
+      type: object
+      description: A current vector with its speed and direction, for people.
+      required:
+      - east_mps
+      - north_mps
+      - speed_mps
+      - direction_deg
+      properties:
+        direction_deg:
+          type: number
+          format: double
+          description: Direction the current flows towards, degrees true.
+        east_mps:
+          type: number
+          format: double
+        north_mps:
+          type: number
+          format: double
+        speed_mps:
+          type: number
+          format: double
+    DatasetView:
+      type: object
+      required:
+      - id
+      - kind
+      - name
+      - source
+      - status
+      - created_at
+      properties:
+        created_at:
+          type: string
+        error:
+          type:
+          - string
+          - 'null'
+        id:
+          type: string
+        kind:
+          type: string
+        lat_max_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+        lat_min_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+        lon_max_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+        lon_min_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+        name:
+          type: string
+        replan_jobs:
+          type: array
+          items:
+            type: string
+          description: Replanning jobs queued by this registration.
+        source:
+          type: string
+        status:
+          type: string
+          description: '`fetching`, `ready` or `failed`.'
+        valid_from:
+          type:
+          - string
+          - 'null'
+        valid_to:
+          type:
+          - string
+          - 'null'
+    EndView:
+      allOf:
+      - $ref: '#/components/schemas/MissionEnd'
+      - type: object
+        required:
+        - time
+        properties:
+          time:
+            type: string
+      description: The end of the mission as forecast.
+    EnergyCalibrationView:
+      type: object
+      description: 'The consumption correction: observed over predicted energy.'
+      required:
+      - factor
+      - cycles
+      properties:
+        cycles:
+          type: integer
+          format: int32
+          minimum: 0
+        factor:
+          type: number
+          format: double
+        sigma:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Standard error of the factor (after two cycles).
+    FixQuality:
+      type: object
+      properties:
+        hdop:
+          type:
+          - number
+          - 'null'
+          format: double
+        satellites:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          minimum: 0
+      additionalProperties: false
+    ForecastInputsView:
+      type: object
+      description: What a forecast was computed from, enough to compute it again.
+      required:
+      - simulator_version
+      - plan_version
+      - vehicle_model
+      - start
+      - model
+      properties:
+        bathymetry_dataset:
+          type:
+          - string
+          - 'null'
+        currents_dataset:
+          type:
+          - string
+          - 'null'
+        glider_id:
+          type:
+          - string
+          - 'null'
+        model:
+          type: object
+          description: The internal model state the forecast was computed from.
+        plan_version:
+          type: integer
+          format: int64
+        simulator_version:
+          type: string
+        start:
+          type: object
+          description: The fix the forecast starts from.
+        vehicle_model:
+          type: string
+    ForecastSummary:
+      type: object
+      required:
+      - id
+      - created_at
+      - trigger
+      - plan_version
+      - end_time
+      - end_energy_left_percent
+      - plan_complete
+      - warnings
+      properties:
+        created_at:
+          type: string
+        end_energy_left_percent:
+          type: number
+          format: double
+        end_time:
+          type: string
+        id:
+          type: string
+        plan_complete:
+          type: boolean
+        plan_version:
+          type: integer
+          format: int64
+        surfacing_id:
+          type:
+          - string
+          - 'null'
+        trigger:
+          type: string
+        warnings:
+          type: integer
+          minimum: 0
+    ForecastView:
+      type: object
+      description: A forecast of the rest of a mission, and the heading to steer.
+      required:
+      - id
+      - mission_id
+      - created_at
+      - trigger
+      - field_correction
+      - energy_calibration
+      - waypoints
+      - end
+      - warnings
+      - inputs
+      properties:
+        created_at:
+          type: string
+        current_estimate:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/CurrentView'
+            description: The current used for steering (smoothed over the last cycles).
+        end:
+          $ref: '#/components/schemas/EndView'
+        energy_calibration:
+          $ref: '#/components/schemas/EnergyCalibrationView'
+        field_correction:
+          $ref: '#/components/schemas/CurrentView'
+          description: What the internal model adds to the current field.
+        id:
+          type: string
+        inputs:
+          $ref: '#/components/schemas/ForecastInputsView'
+        last_cycle:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/LastCycleView'
+        mission_id:
+          type: string
+        steering:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Steering'
+            description: Bearing, heading to steer and the compensation alone; absent once the plan is done.
+        surfacing_id:
+          type:
+          - string
+          - 'null'
+        target_waypoint:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/TargetView'
+        trigger:
+          type: string
+          description: '`start`, `surfacing`, `replan` or `request`.'
+        warnings:
+          type: array
+          items:
+            $ref: '#/components/schemas/Warning'
+        waypoints:
+          type: array
+          items:
+            $ref: '#/components/schemas/WaypointForecast'
+          description: Every waypoint still ahead, with the forecast arrival and battery.
+    GliderView:
+      type: object
+      required:
+      - id
+      - name
+      - vehicle_model
+      - sensors
+      - calibration
+      - created_at
+      properties:
+        battery_pack:
+          type:
+          - string
+          - 'null'
+        calibration:
+          type: object
+        created_at:
+          type: string
+        id:
+          type: string
+        name:
+          type: string
+        sensors:
+          type: array
+          items:
+            type: string
+        serial:
+          type:
+          - string
+          - 'null'
+        vehicle_model:
+          type: string
+    JobView:
+      type: object
+      required:
+      - id
+      - kind
+      - state
+      - payload
+      - result
+      - attempts
+      - created_at
+      properties:
+        attempts:
+          type: integer
+          format: int64
+        claimed_by:
+          type:
+          - string
+          - 'null'
+        created_at:
+          type: string
+        error:
+          type:
+          - string
+          - 'null'
+        finished_at:
+          type:
+          - string
+          - 'null'
+        id:
+          type: string
+        kind:
+          type: string
+          description: '`replan`, `simulation` or `fetch`.'
+        payload:
+          type: object
+        result:
+          type: object
+        started_at:
+          type:
+          - string
+          - 'null'
+        state:
+          type: string
+          description: '`queued`, `running`, `done`, `failed` or `cancelled`.'
+    LastCycleView:
+      type: object
+      description: What the last cycle showed.
+      required:
+      - waypoints_passed
+      properties:
+        current:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/CurrentView'
+            description: Mean current over the cycle, from dead reckoning against the GPS fix.
+        current_source:
+          type:
+          - string
+          - 'null'
+          description: '`glider_dead_reckoning`, `model_dead_reckoning` or `glider_estimate`.'
+        energy_predicted_wh:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Energy the uncorrected model predicted for it, Wh.
+        energy_used_wh:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Energy the glider reported using over the cycle, Wh.
+        waypoints_passed:
+          type: integer
+          minimum: 0
+    MissionEnd:
+      type: object
+      description: The end of the mission as forecast.
+      required:
+      - time_s
+      - stop_reason
+      - plan_complete
+      - dives
+      - energy_left_percent
+      - energy_left_wh
+      - distance_over_ground_km
+      properties:
+        distance_over_ground_km:
+          type: number
+          format: double
+        dives:
+          type: integer
+          format: int32
+          minimum: 0
+        energy_left_percent:
+          type: number
+          format: double
+        energy_left_wh:
+          type: number
+          format: double
+        plan_complete:
+          type: boolean
+        stop_reason:
+          type: string
+        time_s:
+          type: number
+          format: double
+    MissionEventView:
+      type: object
+      required:
+      - action
+      - author
+      - created_at
+      properties:
+        action:
+          type: string
+        author:
+          type: string
+        created_at:
+          type: string
+        detail:
+          type:
+          - string
+          - 'null'
+    MissionView:
+      type: object
+      required:
+      - id
+      - name
+      - status
+      - plan_version
+      - created_at
+      - updated_at
+      - plan
+      properties:
+        created_at:
+          type: string
+        glider_id:
+          type:
+          - string
+          - 'null'
+        id:
+          type: string
+        name:
+          type: string
+        plan:
+          type: object
+          description: The current plan.
+        plan_version:
+          type: integer
+          format: int64
+        status:
+          type: string
+          description: '`planned`, `active`, `paused` or `ended`.'
+        updated_at:
+          type: string
+    NewDataset:
+      type: object
+      required:
+      - kind
+      - name
+      properties:
+        east_var:
+          type:
+          - string
+          - 'null'
+          description: Eastward and northward variables, when the names are not standard.
+        kind:
+          type: string
+          description: '`currents` or `bathymetry`.'
+        name:
+          type: string
+        north_var:
+          type:
+          - string
+          - 'null'
+        path:
+          type:
+          - string
+          - 'null'
+          description: A NetCDF file on the server.
+        url:
+          type:
+          - string
+          - 'null'
+          description: Or an http(s) URL the server downloads.
+        valid_from:
+          type:
+          - string
+          - 'null'
+          description: Valid time span (RFC 3339); defaults to the file's time axis.
+        valid_to:
+          type:
+          - string
+          - 'null'
+        variable:
+          type:
+          - string
+          - 'null'
+          description: Bathymetry variable, when not standard.
+      additionalProperties: false
+    NewGlider:
+      type: object
+      required:
+      - name
+      properties:
+        battery_pack:
+          type:
+          - string
+          - 'null'
+          description: Battery pack fitted (a name from the vehicle configuration); missions use it.
+        calibration:
+          type: object
+          description: |-
+            Overrides merged over the vehicle configuration (`config/seaexplorer.toml` as JSON),
+            e.g. `{"hydrodynamics": {"drag_coefficient_c_d0": 0.3}}`.
+        name:
+          type: string
+          description: Unique name, e.g. `SEA041`; surfacings may address the glider by it.
+        sensors:
+          type: array
+          items:
+            type: string
+          description: 'Sensors fitted; mission payloads may only use these (empty: any).'
+        serial:
+          type:
+          - string
+          - 'null'
+        vehicle_model:
+          type: string
+          description: Only `seaexplorer` for now.
+      additionalProperties: false
+    NewMission:
+      type: object
+      required:
+      - plan
+      properties:
+        glider:
+          type:
+          - string
+          - 'null'
+          description: Glider (id or name) to fly it.
+        name:
+          type:
+          - string
+          - 'null'
+          description: Defaults to the plan's name.
+        plan:
+          type: object
+          description: The plan as a JSON object in the CLI's plan schema (see `examples/`).
+        plan_toml:
+          type:
+          - string
+          - 'null'
+          description: Or the plan as TOML text, exactly as in a plan file.
+      additionalProperties: false
+    NewSimulation:
+      type: object
+      required:
+      - plan
+      properties:
+        glider:
+          type:
+          - string
+          - 'null'
+          description: Fly it with this glider's pack, sensors and calibration (id or name).
+        plan:
+          type: object
+          description: The plan as a JSON object (the CLI's schema) …
+        plan_toml:
+          type:
+          - string
+          - 'null'
+          description: … or as TOML text.
+      additionalProperties: false
+    NewToken:
+      type: object
+      required:
+      - role
+      properties:
+        glider:
+          type:
+          - string
+          - 'null'
+          description: The glider (id or name) an `ingest` token is bound to.
+        label:
+          type:
+          - string
+          - 'null'
+          description: Who or what holds the token.
+        role:
+          $ref: '#/components/schemas/Role'
+      additionalProperties: false
+    PlanVersionView:
+      type: object
+      required:
+      - version
+      - plan
+      - amendment
+      - author
+      - created_at
+      properties:
+        amendment:
+          type: object
+          description: What changed from the previous version (absent for the first).
+        author:
+          type: string
+        created_at:
+          type: string
+        plan:
+          type: object
+        version:
+          type: integer
+          format: int64
+    PositionBody:
+      type: object
+      required:
+      - lat_deg
+      - lon_deg
+      properties:
+        lat_deg:
+          type: number
+          format: double
+        lon_deg:
+          type: number
+          format: double
+      additionalProperties: false
+    Problem:
+      type: object
+      description: An error answer.
+      required:
+      - type
+      - title
+      - status
+      - detail
+      properties:
+        detail:
+          type: string
+        field:
+          type:
+          - string
+          - 'null'
+          description: The request field at fault, as a path (`waypoints[2].lat_deg`).
+        status:
+          type: integer
+          format: int32
+          minimum: 0
+        title:
+          type: string
+        type:
+          type: string
+          description: A URI naming the kind of problem (`about:blank` style tags under glidepath's namespace).
+    Role:
+      type: string
+      description: What a token may do.
+      enum:
+      - admin
+      - pilot
+      - ingest
+    Steering:
+      type: object
+      description: The heading to steer for the next cycle.
+      required:
+      - target_index
+      - distance_to_target_m
+      - bearing_deg
+      - heading_deg
+      - compensation_deg
+      - solvable
+      properties:
+        bearing_deg:
+          type: number
+          format: double
+          description: Great-circle bearing to the target, degrees true.
+        compensation_deg:
+          type: number
+          format: double
+          description: The compensation alone (`heading − bearing`), degrees.
+        distance_to_target_m:
+          type: number
+          format: double
+        heading_deg:
+          type: number
+          format: double
+          description: The bearing plus the current compensation, degrees true.
+        solvable:
+          type: boolean
+          description: '`false` when the current is too strong for a compensated heading.'
+        target_index:
+          type: integer
+          minimum: 0
+    SurfacingAnswer:
+      type: object
+      description: The answer to a surfacing.
+      required:
+      - surfacing
+      - forecast
+      properties:
+        forecast:
+          $ref: '#/components/schemas/ForecastView'
+        surfacing:
+          $ref: '#/components/schemas/SurfacingView'
+    SurfacingBody:
+      type: object
+      description: What the glider (its management system) reports at a surfacing.
+      required:
+      - time
+      - lat_deg
+      - lon_deg
+      - dive
+      properties:
+        battery_percent:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Battery left, percent (give this, `energy_used_wh`, or both).
+        current:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/CurrentBody'
+            description: The glider's own estimate of the current over the last cycle.
+        dead_reckoned:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/PositionBody'
+            description: Where the glider's dead reckoning put it.
+        dive:
+          type: integer
+          format: int32
+          description: Dives completed.
+          minimum: 0
+        energy_used_wh:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Energy used since launch, Wh.
+        fix_quality:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/FixQuality'
+        heading_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Heading flown over the last cycle, degrees.
+        lat_deg:
+          type: number
+          format: double
+        lon_deg:
+          type: number
+          format: double
+        segment:
+          type:
+          - integer
+          - 'null'
+          description: Segment being flown (0-based), if the glider knows.
+          minimum: 0
+        time:
+          type: string
+          description: GPS fix time, RFC 3339.
+        voltage_v:
+          type:
+          - number
+          - 'null'
+          format: double
+      additionalProperties: false
+    SurfacingView:
+      type: object
+      description: How a report was used.
+      required:
+      - id
+      - glider_id
+      - mission_id
+      - time
+      - dive
+      - lat_deg
+      - lon_deg
+      - status
+      - received_at
+      properties:
+        dive:
+          type: integer
+          format: int32
+          minimum: 0
+        flag:
+          type:
+          - string
+          - 'null'
+        glider_id:
+          type: string
+        id:
+          type: string
+        lat_deg:
+          type: number
+          format: double
+        lon_deg:
+          type: number
+          format: double
+        mission_id:
+          type: string
+        received_at:
+          type: string
+        status:
+          type: string
+          description: |-
+            `used`, `late` (older than the newest report: stored, not used) or `rejected`
+            (implausible: stored, flagged, not used).
+        time:
+          type: string
+    TargetView:
+      type: object
+      description: The waypoint the glider heads for.
+      required:
+      - index
+      - name
+      - lat_deg
+      - lon_deg
+      - distance_m
+      properties:
+        distance_m:
+          type: number
+          format: double
+        index:
+          type: integer
+          minimum: 0
+        lat_deg:
+          type: number
+          format: double
+        lon_deg:
+          type: number
+          format: double
+        name:
+          type: string
+    TokenView:
+      type: object
+      required:
+      - id
+      - role
+      - label
+      - created_at
+      properties:
+        created_at:
+          type: string
+        glider_id:
+          type:
+          - string
+          - 'null'
+        id:
+          type: string
+        label:
+          type: string
+        revoked_at:
+          type:
+          - string
+          - 'null'
+        role:
+          type: string
+    Warning:
+      type: object
+      description: A warning for the pilot.
+      required:
+      - code
+      - message
+      properties:
+        code:
+          type: string
+          description: |-
+            `battery_low`, `battery_empty`, `waypoint_unreachable`, `seabed_shallower_than_profile`,
+            `mission_too_long`, `grounded` or `fix_rejected`.
+        message:
+          type: string
+    WaypointForecast:
+      type: object
+      description: The forecast of a waypoint still ahead.
+      required:
+      - index
+      - name
+      - lat_deg
+      - lon_deg
+      properties:
+        arrival_dive:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          minimum: 0
+        arrival_time_s:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'Arrival, seconds since the Unix epoch (`None`: not reached before the mission stops).'
+        battery_left_percent:
+          type:
+          - number
+          - 'null'
+          format: double
+        index:
+          type: integer
+          minimum: 0
+        lat_deg:
+          type: number
+          format: double
+        lon_deg:
+          type: number
+          format: double
+        name:
+          type: string
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+tags:
+- name: surfacings
+  description: What gliders report, and the answers
+- name: forecasts
+  description: Forecasts of the rest of a mission
+- name: missions
+  description: Plans and their life cycle
+- name: gliders
+  description: Registered vehicles
+- name: simulations
+  description: Ad hoc runs as background jobs
+- name: datasets
+  description: Current forecasts and bathymetry; background jobs
+- name: tokens
+  description: API tokens (admin)

@@ -1,0 +1,140 @@
+//! Background jobs with several servers on one database: each job runs once.
+
+use crate::harness::*;
+use crate::on_both_databases;
+use glidepath::scenarios;
+use serde_json::{Value, json};
+
+fn write_dataset(dir: &std::path::Path) -> String {
+    let plan = scenarios::nice_calvi();
+    let field = scenarios::ligurian_sea_for(&plan)
+        .gridded_currents(3)
+        .unwrap();
+    let path = dir.join("currents.nc");
+    glidepath::env::netcdf::export::write_currents(&field, &path, "SYNTHETIC test currents")
+        .unwrap();
+    path.display().to_string()
+}
+
+on_both_databases!(
+    two_servers_run_each_replanning_job_once,
+    |db: TestDb| async move {
+        let mut a = TestServer::start(&db).await;
+        let mut b = TestServer::start(&db).await;
+        let plan = scenarios::nice_calvi();
+        let mut missions = Vec::new();
+        for i in 0..6 {
+            let name = format!("SEA-J{i}");
+            a.glider(&name).await;
+            // Half the missions are created through each server: they share everything.
+            let s = if i % 2 == 0 { &a } else { &b };
+            missions.push(s.started_mission(&name, &plan).await);
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = write_dataset(dir.path());
+        let d = a
+        .ok_post(ADMIN, "/v1/datasets", &json!({"kind": "currents", "name": "synthetic", "path": path, "valid_from": "2024-03-01T00:00:00Z"}))
+        .await;
+        assert_eq!(d["status"], "ready", "{d}");
+        let jobs: Vec<String> = d["replan_jobs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j.as_str().unwrap().to_string())
+            .collect();
+        assert_eq!(jobs.len(), 6, "one replanning job per active mission: {d}");
+        let mut all: Vec<Value> = Vec::new();
+        for _ in 0..400 {
+            let list = b.ok_get(ADMIN, "/v1/jobs?kind=replan").await;
+            all = list.as_array().unwrap().clone();
+            if all.iter().all(|j| j["state"] == "done") {
+                break;
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        }
+        assert_eq!(all.len(), 6);
+        for j in &all {
+            assert_eq!(j["state"], "done", "{j}");
+            assert_eq!(j["attempts"], 1, "claimed once: {j}");
+        }
+        // Exactly one forecast per job, and it used the new dataset.
+        for m in &missions {
+            let history = a
+                .ok_get(ADMIN, &format!("/v1/missions/{m}/forecasts"))
+                .await;
+            let replans: Vec<&Value> = history
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|f| f["trigger"] == "replan")
+                .collect();
+            assert_eq!(replans.len(), 1, "mission {m}: {history}");
+            let f = a.ok_get(ADMIN, &format!("/v1/missions/{m}/forecast")).await;
+            assert_eq!(f["inputs"]["currents_dataset"], d["id"]);
+        }
+        let store = glidepath::store::Store::open(&db.url).await.unwrap();
+        for j in &jobs {
+            assert_eq!(store.count_forecasts_of_job(j).await.unwrap(), 1);
+        }
+        // The periodic replan fires once per period however many servers watch it.
+        let now = 1.0e9;
+        let (x, y) = tokio::join!(
+            store.claim_schedule("test-period", now, 60.0),
+            store.claim_schedule("test-period", now, 60.0)
+        );
+        assert!(
+            !x.unwrap() && !y.unwrap(),
+            "first sight only sets the next run"
+        );
+        let (x, y) = tokio::join!(
+            store.claim_schedule("test-period", now + 61.0, 60.0),
+            store.claim_schedule("test-period", now + 61.0, 60.0)
+        );
+        assert!(
+            x.as_ref().unwrap() ^ y.as_ref().unwrap(),
+            "exactly one claims it: {x:?} {y:?}"
+        );
+        store.close().await;
+        a.stop().await;
+        b.stop().await;
+    }
+);
+
+on_both_databases!(
+    datasets_that_cannot_be_read_are_refused,
+    |db: TestDb| async move {
+        let mut s = TestServer::start(&db).await;
+        let dir = tempfile::tempdir().unwrap();
+        let junk = dir.path().join("junk.nc");
+        std::fs::write(&junk, b"CDF\x01 truncated").unwrap();
+        let (st, p) = s
+            .post(
+                ADMIN,
+                "/v1/datasets",
+                &json!({"kind": "currents", "name": "junk", "path": junk}),
+            )
+            .await;
+        assert_eq!(
+            (st.as_u16(), p["field"].as_str()),
+            (422, Some("path")),
+            "{p}"
+        );
+        let (st, p) = s
+            .post(
+                ADMIN,
+                "/v1/datasets",
+                &json!({"kind": "waves", "name": "x", "path": "/nope"}),
+            )
+            .await;
+        assert_eq!((st.as_u16(), p["field"].as_str()), (422, Some("kind")));
+        let (st, _) = s
+            .post(
+                ADMIN,
+                "/v1/datasets",
+                &json!({"kind": "currents", "name": "x", "url": "ftp://host/x.nc"}),
+            )
+            .await;
+        assert_eq!(st.as_u16(), 422);
+        s.stop().await;
+    }
+);

@@ -1,0 +1,14 @@
+//! The supervision service, end to end: the real server on a random port, against SQLite and a
+//! real PostgreSQL, over HTTP. Every test runs on both databases.
+//!
+//! PostgreSQL: `GLIDEPATH_TEST_POSTGRES_URL` (an account that may create databases), else a
+//! scratch cluster started with `.ci/start-postgres` when PostgreSQL 15 is installed. Without
+//! either the PostgreSQL variants say so and pass, except under `CI=true`, where they fail.
+
+mod harness;
+
+mod api;
+mod auth;
+mod internal_model;
+mod jobs;
+mod resilience;
