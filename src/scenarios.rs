@@ -50,15 +50,24 @@ pub fn sea041_variants() -> Vec<(String, MissionPlan)> {
     ]
 }
 
-/// The SEA041-like plan flown `times` over in a row (about 11.6 days each): a long mission for
-/// the service's load benchmark and the replay.
+/// The SEA041-like Nice ↔ Calvi legs flown `times` over in a row (three legs, about 11.6 days,
+/// each time) on a primary lithium pack: a long mission for the service's load benchmark and
+/// the replay.
 pub fn sea041_repeated(times: usize) -> MissionPlan {
     let mut plan = sea041();
-    let legs = plan.segments.clone();
-    for _ in 1..times.max(1) {
-        plan.segments.extend(legs.iter().cloned());
-    }
-    plan.name = format!("{} ×{}", plan.name, times.max(1));
+    plan.battery_pack = "li-primary-standard".into();
+    let first = plan.segments[0].clone();
+    let legs = 3 * times.max(1);
+    plan.segments = (0..legs)
+        .map(|k| {
+            let mut leg = first.clone();
+            if k % 2 == 1 {
+                std::mem::swap(&mut leg.from, &mut leg.to);
+            }
+            leg
+        })
+        .collect();
+    plan.name = format!("{} x{}", plan.name, times.max(1));
     plan.limits.max_duration_days = plan.limits.max_duration_days.max(15.0 * times as f64);
     plan
 }

@@ -641,10 +641,14 @@ mod tests {
         let a = GeoPoint::new(43.0, 7.0);
         let b = offset_ned(a, 0.0, 10_000.0);
         let p = offset_ned(a, 300.0, 5_000.0);
-        assert!((closest_approach_m(a, b, p) - 300.0).abs() < 1.0);
+        // Within the few metres a geodesic and the local plane differ by over 10 km.
+        assert!((closest_approach_m(a, b, p) - 300.0).abs() < 5.0);
         // Beyond the end, the distance to the end.
         let q = offset_ned(a, 0.0, 12_000.0);
-        assert!((closest_approach_m(a, b, q) - 2_000.0).abs() < 2.0);
+        assert!((closest_approach_m(a, b, q) - 2_000.0).abs() < 5.0);
+        // Before the start, the distance to the start.
+        let r = offset_ned(a, 0.0, -700.0);
+        assert!((closest_approach_m(a, b, r) - 700.0).abs() < 1.0);
     }
 
     #[test]

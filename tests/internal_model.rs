@@ -106,3 +106,59 @@ fn forecasts_converge_on_the_truth_after_a_few_surfacings() {
     assert!(time_err < open_time_err / 5.0);
     assert!(energy_err < open_energy_err / 5.0);
 }
+
+#[test]
+fn warnings_name_a_shallow_seabed_and_a_plan_too_long() {
+    use glidepath::env::analytic::FlatSeabed;
+    let vehicle = SeaExplorer::default_config();
+    let mut plan = scenarios::nice_calvi();
+    plan.limits.max_duration_days = 2.0;
+    let plan = plan.validate(&vehicle, "nice-calvi").unwrap();
+    let still = UniformCurrent(Current::ZERO);
+    let shallow = FlatSeabed { depth_m: 300.0 };
+    let inputs = ForecastInputs {
+        plan: &plan,
+        vehicle: &vehicle,
+        currents: &still,
+        bathymetry: &shallow,
+    };
+    let mut model = ModelState::default();
+    model.assimilate(
+        &plan,
+        &Fix {
+            time_s: plan.start_time_s,
+            position: plan.start,
+            energy_used_j: 0.0,
+            dive: 0,
+            segment: None,
+            dead_reckoned: None,
+            glider_current: None,
+            heading_deg: None,
+        },
+    );
+    let f = forecast(&inputs, &model).unwrap();
+    let codes: Vec<&str> = f.warnings.iter().map(|w| w.code.as_str()).collect();
+    assert!(
+        codes.contains(&"seabed_shallower_than_profile"),
+        "{codes:?}"
+    );
+    assert!(codes.contains(&"mission_too_long"), "{codes:?}");
+    let seabed = f
+        .warnings
+        .iter()
+        .find(|w| w.code == "seabed_shallower_than_profile")
+        .unwrap();
+    assert!(seabed.message.contains("300 m"), "{}", seabed.message);
+    // In deep water with time enough, no warning.
+    let plan = scenarios::nice_calvi()
+        .validate(&vehicle, "nice-calvi")
+        .unwrap();
+    let inputs = ForecastInputs {
+        plan: &plan,
+        vehicle: &vehicle,
+        currents: &still,
+        bathymetry: &DeepOcean,
+    };
+    let f = forecast(&inputs, &model).unwrap();
+    assert!(f.warnings.is_empty(), "{:?}", f.warnings);
+}

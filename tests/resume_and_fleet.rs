@@ -136,3 +136,26 @@ fn a_mission_restarts_from_a_reported_surfacing() {
     let used_from_launch = 100.0 - from_launch.metrics.energy_left_percent;
     assert!(used > 20.0 && used < 20.0 + used_from_launch, "{used}");
 }
+
+#[test]
+fn the_repeated_sea041_plan_is_three_times_as_long() {
+    use glidepath::vehicle::seaexplorer::SeaExplorer;
+    let vehicle = SeaExplorer::default_config();
+    let plan = glidepath::scenarios::sea041_repeated(3);
+    let resolved = plan.validate(&vehicle, "sea041 x3").unwrap();
+    assert_eq!(resolved.segments.len(), 9);
+    let field = glidepath::scenarios::ligurian_sea_for(&plan);
+    let r = glidepath::mission::run_mission(
+        &resolved,
+        &vehicle,
+        glidepath::env::Environment::new(&field, &glidepath::env::analytic::DeepOcean),
+        glidepath::mission::MissionState::at_launch(&resolved),
+        &mut glidepath::dive::NoSteps,
+    );
+    assert_eq!(r.metrics.segments_completed, 9, "{}", r.metrics.stop_reason);
+    assert!(
+        (30.0..40.0).contains(&r.metrics.duration_days),
+        "{}",
+        r.metrics.duration_days
+    );
+}

@@ -332,7 +332,11 @@ async fn load(
         api.call(
             reqwest::Method::POST,
             "/v1/datasets",
-            Some(&json!({"kind": "currents", "name": "load-test currents", "path": path})),
+            // Daily means are stamped at noon; the field holds for the whole first day.
+            Some(
+                &json!({"kind": "currents", "name": "load-test currents", "path": path,
+                "valid_from": plan.start_time.to_rfc3339()}),
+            ),
         )
         .await?;
     }

@@ -34,6 +34,8 @@ pub struct ServiceConfig {
     pub log_level: String,
     /// Worker threads for forecasts (0: one per core).
     pub forecast_threads: usize,
+    /// Run queued jobs and the periodic replan on this server (`false`: an API-only server).
+    pub run_jobs: bool,
 }
 
 impl Default for ServiceConfig {
@@ -51,9 +53,27 @@ impl Default for ServiceConfig {
             log_format: "text".into(),
             log_level: "info".into(),
             forecast_threads: 0,
+            run_jobs: true,
         }
     }
 }
+
+/// The settings, as `GLIDEPATH_<KEY>` reads them.
+const KEYS: [&str; 13] = [
+    "listen",
+    "database_url",
+    "max_body_bytes",
+    "request_timeout_s",
+    "job_poll_interval_s",
+    "replan_interval_s",
+    "job_timeout_s",
+    "max_ground_speed_mps",
+    "data_dir",
+    "log_format",
+    "log_level",
+    "forecast_threads",
+    "run_jobs",
+];
 
 #[derive(Debug, thiserror::Error)]
 #[error("service configuration: {0}")]
@@ -76,9 +96,10 @@ impl ServiceConfig {
             }
             figment = figment.merge(Toml::file(path));
         }
-        // The admin token is a secret read on its own, not a setting.
+        // Only the settings: other GLIDEPATH_ variables belong to the client, the tests or the
+        // admin token (a secret read on its own).
         let config: ServiceConfig = figment
-            .merge(env.ignore(&["ADMIN_TOKEN", "SHARED_DATA", "TEST_POSTGRES_URL"]))
+            .merge(env.only(&KEYS))
             .extract()
             .map_err(|e| ConfigError(e.to_string()))?;
         config.validate()?;
@@ -138,10 +159,41 @@ mod tests {
             assert_eq!(c.max_ground_speed_mps, 2.5);
             assert_eq!(c.database_url, "sqlite:glidepath.db");
             jail.set_env("GLIDEPATH_ADMIN_TOKEN", "secret");
+            jail.set_env("GLIDEPATH_TOKEN", "the client's");
+            jail.set_env("GLIDEPATH_SERVER", "http://elsewhere");
             assert!(ServiceConfig::load(None).is_ok());
             jail.set_env("GLIDEPATH_REQUEST_TIMEOUT_S", "-1");
             let e = ServiceConfig::load(None).unwrap_err().to_string();
             assert!(e.contains("request_timeout_s"), "{e}");
+            Ok(())
+        });
+    }
+
+    #[test]
+    fn every_setting_can_come_from_the_environment() {
+        let defaults = serde_json::to_value(ServiceConfig::default()).unwrap();
+        let keys: Vec<&String> = defaults.as_object().unwrap().keys().collect();
+        assert_eq!(keys.len(), KEYS.len());
+        for k in keys {
+            assert!(
+                KEYS.contains(&k.as_str()),
+                "{k} is not read from GLIDEPATH_{}",
+                k.to_uppercase()
+            );
+        }
+    }
+
+    #[test]
+    fn the_example_file_states_the_defaults() {
+        let path = Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/config/glidepath.example.toml"
+        ));
+        figment::Jail::expect_with(|_| {
+            assert_eq!(
+                ServiceConfig::load(Some(path)).unwrap(),
+                ServiceConfig::default()
+            );
             Ok(())
         });
     }

@@ -482,6 +482,59 @@ impl AppState {
         Ok((stored, row))
     }
 
+    /// An ad hoc run of a plan from launch through the newest datasets covering its start
+    /// (still water and deep ocean where there are none). Returns the result and the dataset
+    /// ids used.
+    pub async fn simulate_plan(
+        &self,
+        plan: ResolvedPlan,
+        vehicle: SeaExplorer,
+    ) -> ApiResult<(
+        crate::mission::MissionResult,
+        Option<String>,
+        Option<String>,
+    )> {
+        let currents = self
+            .dataset("currents", plan.start_time_s, plan.start)
+            .await?;
+        let bathymetry = self
+            .dataset("bathymetry", plan.start_time_s, plan.start)
+            .await?;
+        let c = currents.as_ref().map(|(_, l)| l.clone());
+        let b = bathymetry.as_ref().map(|(_, l)| l.clone());
+        let _permit = self
+            .engine
+            .slots
+            .acquire()
+            .await
+            .map_err(|_| Problem::unavailable("the server is shutting down"))?;
+        let result = tokio::task::spawn_blocking(move || {
+            let still = UniformCurrent(Current::ZERO);
+            let field: &dyn CurrentField = match c.as_deref() {
+                Some(Loaded::Currents(f)) => f,
+                _ => &still,
+            };
+            let seabed: &dyn Bathymetry = match b.as_deref() {
+                Some(Loaded::Bathymetry(b)) => b,
+                _ => &DeepOcean,
+            };
+            crate::mission::run_mission(
+                &plan,
+                &vehicle,
+                crate::env::Environment::new(field, seabed),
+                crate::mission::MissionState::at_launch(&plan),
+                &mut crate::dive::NoSteps,
+            )
+        })
+        .await
+        .map_err(|e| Problem::internal(format!("the simulation failed: {e}")))?;
+        Ok((
+            result,
+            currents.map(|(d, _)| d.id),
+            bathymetry.map(|(d, _)| d.id),
+        ))
+    }
+
     /// The newest forecast of a mission, parsed.
     pub async fn latest_forecast(&self, mission_id: &str) -> ApiResult<Option<StoredForecast>> {
         match self.store.latest_forecast(mission_id).await? {

@@ -5,16 +5,17 @@
 use super::AppState;
 use super::api::datasets::{queue_replans, read_coverage};
 use super::engine::{resolve_plan, vehicle_for};
-use crate::dive::NoSteps;
-use crate::env::analytic::{DeepOcean, UniformCurrent};
-use crate::env::{Current, Environment};
-use crate::mission::{MissionPlan, MissionState, run_mission};
+use crate::mission::MissionPlan;
 use crate::store::jobs::JobRow;
 use std::time::Duration;
 use tokio::sync::watch;
 
 /// Runs until `stop` turns true; a job being run is finished first.
 pub async fn run(state: AppState, stop: &mut watch::Receiver<bool>) {
+    if !state.config.run_jobs {
+        let _ = stop.wait_for(|s| *s).await;
+        return;
+    }
     let poll = Duration::from_secs_f64(state.config.job_poll_interval_s);
     let mut ticks: u64 = 0;
     loop {
@@ -142,22 +143,15 @@ async fn simulate(state: &AppState, job: &JobRow) -> Result<String, String> {
     };
     let vehicle = vehicle_for(glider.as_ref()).map_err(|p| p.detail)?;
     let (_, resolved) = resolve_plan(&plan, glider.as_ref(), &vehicle).map_err(|p| p.detail)?;
-    let result = tokio::task::spawn_blocking(move || {
-        let still = UniformCurrent(Current::ZERO);
-        run_mission(
-            &resolved,
-            &vehicle,
-            Environment::new(&still, &DeepOcean),
-            MissionState::at_launch(&resolved),
-            &mut NoSteps,
-        )
-    })
-    .await
-    .map_err(|e| e.to_string())?;
+    let (result, currents, bathymetry) = state
+        .simulate_plan(resolved, vehicle)
+        .await
+        .map_err(|p| p.detail)?;
     Ok(serde_json::json!({
         "metrics": result.metrics,
         "surfacings": result.surfacings.len(),
-        "environment": "still water, deep ocean",
+        "currents_dataset": currents,
+        "bathymetry_dataset": bathymetry,
     })
     .to_string())
 }

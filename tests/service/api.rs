@@ -351,7 +351,7 @@ on_both_databases!(
             "plan_complete"
         );
         assert!(done["result"]["metrics"]["dives"].as_u64().unwrap() > 20);
-        // Cancel one before a worker takes it: stop the server so nothing claims it.
+        // An invalid plan is refused at once, naming the field.
         let (st, p) = s
             .post(ADMIN, "/v1/simulations", &json!({"plan": {"name": "x"}}))
             .await;
@@ -371,17 +371,24 @@ on_both_databases!(
             .ok_post(ADMIN, &format!("/v1/simulations/{id}/cancel"), &json!({}))
             .await;
         assert_eq!(c["state"], "cancelled");
+        // A server that runs jobs does not run it.
+        s.stop().await;
+        let mut s = TestServer::start(&db).await;
+        tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+        let after = s.ok_get(ADMIN, &format!("/v1/simulations/{id}")).await;
+        assert_eq!(after["state"], "cancelled");
+        assert!(after["result"].is_null());
         s.stop().await;
     }
 );
 
-/// A configuration whose worker does not poll during the test.
+/// A configuration for an API-only server (it runs no jobs).
 pub struct ServiceConfigExt;
 
 impl ServiceConfigExt {
     pub fn no_worker(db: &TestDb) -> glidepath::service::ServiceConfig {
         glidepath::service::ServiceConfig {
-            job_poll_interval_s: 3600.0,
+            run_jobs: false,
             ..test_config(db)
         }
     }
@@ -460,3 +467,50 @@ fn the_checked_in_openapi_document_is_what_the_code_generates() {
         "every response needs a description"
     );
 }
+
+on_both_databases!(
+    warnings_name_what_threatens_the_mission,
+    |db: TestDb| async move {
+        let mut s = TestServer::start(&db).await;
+        let (_, ingest) = s.glider("SEA-WARN").await;
+        let mut plan = scenarios::nice_calvi();
+        plan.initial_charge_percent = 16.0;
+        plan.limits.stop_at_critical_battery = false;
+        let mission = s.started_mission("SEA-WARN", &plan).await;
+        let f = s
+            .ok_get(ADMIN, &format!("/v1/missions/{mission}/forecast"))
+            .await;
+        let codes: Vec<&str> = f["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w["code"].as_str().unwrap())
+            .collect();
+        assert!(codes.contains(&"battery_low"), "{codes:?}");
+        // A cross-current stronger than the glider: no heading holds the track.
+        let rec = truth(&plan, Current::ZERO, 1.0).surfacings;
+        let mut body = report(&rec[1]);
+        // The glider's dead reckoning puts it 19 km south-west of its fix after two cycles.
+        body["dead_reckoned"] = json!({"lat_deg": rec[1].position.lat_deg - 0.12, "lon_deg": rec[1].position.lon_deg - 0.16});
+        let a = s
+            .ok_post(&ingest, "/v1/gliders/SEA-WARN/surfacings", &body)
+            .await;
+        assert_eq!(
+            a["forecast"]["steering"]["solvable"], false,
+            "{} {}",
+            a["forecast"]["steering"], a["forecast"]["last_cycle"]
+        );
+        let codes: Vec<&str> = a["forecast"]["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w["code"].as_str().unwrap())
+            .collect();
+        assert!(codes.contains(&"waypoint_unreachable"), "{codes:?}");
+        assert_eq!(
+            a["forecast"]["last_cycle"]["current_source"],
+            "glider_dead_reckoning"
+        );
+        s.stop().await;
+    }
+);

@@ -138,3 +138,106 @@ on_both_databases!(
         s.stop().await;
     }
 );
+
+on_both_databases!(
+    datasets_by_url_are_downloaded_then_replanned,
+    |db: TestDb| async move {
+        // A loopback HTTP server stands in for the data provider.
+        let dir = tempfile::tempdir().unwrap();
+        let bytes = std::fs::read(write_dataset(dir.path())).unwrap();
+        let app = axum::Router::new().route(
+            "/currents.nc",
+            axum::routing::get(move || {
+                let b = bytes.clone();
+                async move { b }
+            }),
+        );
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let provider = listener.local_addr().unwrap();
+        tokio::spawn(async move { axum::serve(listener, app).await });
+        let data = tempfile::tempdir().unwrap();
+        let config = glidepath::service::ServiceConfig {
+            data_dir: data.path().to_path_buf(),
+            ..test_config(&db)
+        };
+        let mut s = TestServer::start_with(config).await;
+        s.glider("SEA-URL").await;
+        let mission = s.started_mission("SEA-URL", &scenarios::nice_calvi()).await;
+        let d = s
+        .ok_post(
+            ADMIN,
+            "/v1/datasets",
+            &json!({"kind": "currents", "name": "remote", "url": format!("http://{provider}/currents.nc"),
+                    "valid_from": "2024-03-01T00:00:00Z"}),
+        )
+        .await;
+        assert_eq!(d["status"], "fetching");
+        let id = d["id"].as_str().unwrap().to_string();
+        let mut ready = Value::Null;
+        for _ in 0..400 {
+            ready = s.ok_get(ADMIN, &format!("/v1/datasets/{id}")).await;
+            let f = s
+                .ok_get(ADMIN, &format!("/v1/missions/{mission}/forecast"))
+                .await;
+            if ready["status"] == "ready" && f["trigger"] == "replan" {
+                assert_eq!(f["inputs"]["currents_dataset"], d["id"]);
+                break;
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        }
+        assert_eq!(ready["status"], "ready", "{ready}");
+        assert!(data.path().join(format!("{id}.nc")).is_file());
+        // A URL that fails marks the dataset failed, with the reason.
+        let d = s
+        .ok_post(ADMIN, "/v1/datasets", &json!({"kind": "currents", "name": "gone", "url": format!("http://{provider}/missing.nc")}))
+        .await;
+        let id = d["id"].as_str().unwrap().to_string();
+        let mut failed = Value::Null;
+        for _ in 0..200 {
+            failed = s.ok_get(ADMIN, &format!("/v1/datasets/{id}")).await;
+            if failed["status"] == "failed" {
+                break;
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        }
+        assert_eq!(failed["status"], "failed");
+        assert!(
+            failed["error"].as_str().unwrap().contains("404"),
+            "{failed}"
+        );
+        s.stop().await;
+    }
+);
+
+on_both_databases!(
+    the_periodic_replan_runs_on_its_schedule,
+    |db: TestDb| async move {
+        let config = glidepath::service::ServiceConfig {
+            replan_interval_s: 0.3,
+            ..test_config(&db)
+        };
+        let mut a = TestServer::start_with(config.clone()).await;
+        let mut b = TestServer::start_with(config).await;
+        a.glider("SEA-TICK").await;
+        let mission = a
+            .started_mission("SEA-TICK", &scenarios::nice_calvi())
+            .await;
+        tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
+        a.stop().await;
+        b.stop().await;
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        let store = glidepath::store::Store::open(&db.url).await.unwrap();
+        let jobs = store.jobs(Some("replan")).await.unwrap();
+        // About five periods in 1.5 s whichever server saw them first; never one per server.
+        assert!(
+            (2..=7).contains(&jobs.len()),
+            "{} periodic jobs",
+            jobs.len()
+        );
+        let forecasts = store.forecasts(&mission).await.unwrap();
+        let replans = forecasts.iter().filter(|f| f.trigger == "replan").count();
+        let done = jobs.iter().filter(|j| j.state == "done").count();
+        assert_eq!(replans, done);
+        store.close().await;
+    }
+);
