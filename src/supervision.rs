@@ -50,6 +50,22 @@ pub struct Fix {
     pub heading_deg: Option<f64>,
 }
 
+impl Fix {
+    /// The launch of a plan: its start point and time, its initial charge, no dive yet.
+    pub fn launch(plan: &ResolvedPlan) -> Fix {
+        Fix {
+            time_s: plan.start_time_s,
+            position: plan.start,
+            energy_used_j: plan.initial_energy_used_j,
+            dive: 0,
+            segment: None,
+            dead_reckoned: None,
+            glider_current: None,
+            heading_deg: None,
+        }
+    }
+}
+
 /// What the model predicted for the cycle after a surfacing, kept until the next one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CyclePrediction {

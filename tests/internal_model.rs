@@ -48,16 +48,7 @@ fn forecasts_converge_on_the_truth_after_a_few_surfacings() {
     };
     let capacity = plan.battery_energy_j;
     let mut model = ModelState::default();
-    let launch = Fix {
-        time_s: plan.start_time_s,
-        position: plan.start,
-        energy_used_j: plan.initial_energy_used_j,
-        dive: 0,
-        segment: None,
-        dead_reckoned: None,
-        glider_current: None,
-        heading_deg: None,
-    };
+    let launch = Fix::launch(&plan);
     model.assimilate(&plan, &launch);
     let open = forecast(&inputs, &model).unwrap();
     model = open.model.clone();
@@ -123,19 +114,7 @@ fn warnings_name_a_shallow_seabed_and_a_plan_too_long() {
         bathymetry: &shallow,
     };
     let mut model = ModelState::default();
-    model.assimilate(
-        &plan,
-        &Fix {
-            time_s: plan.start_time_s,
-            position: plan.start,
-            energy_used_j: 0.0,
-            dive: 0,
-            segment: None,
-            dead_reckoned: None,
-            glider_current: None,
-            heading_deg: None,
-        },
-    );
+    model.assimilate(&plan, &Fix::launch(&plan));
     let f = forecast(&inputs, &model).unwrap();
     let codes: Vec<&str> = f.warnings.iter().map(|w| w.code.as_str()).collect();
     assert!(

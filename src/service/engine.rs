@@ -170,6 +170,25 @@ enum Loaded {
     Bathymetry(GridBathymetry),
 }
 
+/// Still water and deep ocean where no dataset covers the glider.
+static STILL_WATER: UniformCurrent = UniformCurrent(Current::ZERO);
+
+/// The loaded datasets as the core's fields.
+fn environment<'a>(
+    currents: Option<&'a Loaded>,
+    bathymetry: Option<&'a Loaded>,
+) -> (&'a dyn CurrentField, &'a dyn Bathymetry) {
+    let field: &dyn CurrentField = match currents {
+        Some(Loaded::Currents(f)) => f,
+        _ => &STILL_WATER,
+    };
+    let seabed: &dyn Bathymetry = match bathymetry {
+        Some(Loaded::Bathymetry(b)) => b,
+        _ => &DeepOcean,
+    };
+    (field, seabed)
+}
+
 /// Per-server caches and the forecast limiter.
 pub struct Engine {
     datasets: Mutex<HashMap<String, Arc<Loaded>>>,
@@ -242,6 +261,22 @@ pub fn vehicle_for(glider: Option<&GliderRow>) -> Result<SeaExplorer, Problem> {
         .with_overrides(&overrides, &format!("glider {} calibration", g.name))
         .map_err(|e| Problem::invalid("calibration", e.to_string()))?;
     Ok(SeaExplorer::new(config))
+}
+
+/// The glider a request names (id or name) in `field`, if it names one.
+pub async fn named_glider(
+    state: &AppState,
+    field: &str,
+    glider: Option<&str>,
+) -> ApiResult<Option<GliderRow>> {
+    match glider {
+        Some(g) => {
+            Ok(Some(state.store.glider(g).await?.ok_or_else(|| {
+                Problem::invalid(field, format!("no glider `{g}`"))
+            })?))
+        }
+        None => Ok(None),
+    }
 }
 
 /// Checks a plan against a vehicle (and the glider's pack and sensors) and resolves it.
@@ -390,15 +425,8 @@ impl AppState {
         let currents_loaded = currents.as_ref().map(|(_, l)| l.clone());
         let bathymetry_loaded = bathymetry.as_ref().map(|(_, l)| l.clone());
         let result = tokio::task::spawn_blocking(move || {
-            let still = UniformCurrent(Current::ZERO);
-            let field: &dyn CurrentField = match currents_loaded.as_deref() {
-                Some(Loaded::Currents(f)) => f,
-                _ => &still,
-            };
-            let seabed: &dyn Bathymetry = match bathymetry_loaded.as_deref() {
-                Some(Loaded::Bathymetry(b)) => b,
-                _ => &DeepOcean,
-            };
+            let (field, seabed) =
+                environment(currents_loaded.as_deref(), bathymetry_loaded.as_deref());
             let inputs = ForecastInputs {
                 plan: &resolved,
                 vehicle: vehicle.as_ref(),
@@ -509,15 +537,7 @@ impl AppState {
             .await
             .map_err(|_| Problem::unavailable("the server is shutting down"))?;
         let result = tokio::task::spawn_blocking(move || {
-            let still = UniformCurrent(Current::ZERO);
-            let field: &dyn CurrentField = match c.as_deref() {
-                Some(Loaded::Currents(f)) => f,
-                _ => &still,
-            };
-            let seabed: &dyn Bathymetry = match b.as_deref() {
-                Some(Loaded::Bathymetry(b)) => b,
-                _ => &DeepOcean,
-            };
+            let (field, seabed) = environment(c.as_deref(), b.as_deref());
             crate::mission::run_mission(
                 &plan,
                 &vehicle,

@@ -5,7 +5,7 @@ use crate::mission::plan::{NavigationProfile, PayloadProfile, Segment, Waypoint,
 use crate::mission::{MissionPlan, PlanFormat};
 use crate::service::AppState;
 use crate::service::auth::Caller;
-use crate::service::engine::{ForecastView, resolve_plan, vehicle_for};
+use crate::service::engine::{ForecastView, named_glider, resolve_plan, vehicle_for};
 use crate::service::extract::{JsonBody, PathId};
 use crate::service::problem::{ApiResult, Problem};
 use crate::store::missions::{MissionEventRow, MissionRow, PlanVersionRow};
@@ -209,16 +209,7 @@ pub async fn create(
 ) -> ApiResult<(StatusCode, Json<MissionView>)> {
     caller.require_pilot()?;
     let plan = read_plan(body.plan, body.plan_toml)?;
-    let glider = match &body.glider {
-        Some(g) => Some(
-            state
-                .store
-                .glider(g)
-                .await?
-                .ok_or_else(|| Problem::invalid("glider", format!("no glider `{g}`")))?,
-        ),
-        None => None,
-    };
+    let glider = named_glider(&state, "glider", body.glider.as_deref()).await?;
     let vehicle = vehicle_for(glider.as_ref())?;
     resolve_plan(&plan, glider.as_ref(), &vehicle)?;
     let now = crate::service::now_rfc3339();
@@ -412,17 +403,7 @@ pub async fn start(
         let ctx = state.mission_context(m).await?;
         let plan = &ctx.resolved;
         let mut model = ModelState::default();
-        let launch = Fix {
-            time_s: plan.start_time_s,
-            position: plan.start,
-            energy_used_j: plan.initial_energy_used_j,
-            dive: 0,
-            segment: None,
-            dead_reckoned: None,
-            glider_current: None,
-            heading_deg: None,
-        };
-        model.assimilate(plan, &launch);
+        model.assimilate(plan, &Fix::launch(plan));
         let (_, row) = state
             .compute_forecast(&ctx, model, None, "start", None, None)
             .await?;

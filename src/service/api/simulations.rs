@@ -4,7 +4,7 @@ use super::missions::read_plan;
 use crate::service::AppState;
 use crate::service::api::datasets::JobView;
 use crate::service::auth::Caller;
-use crate::service::engine::{resolve_plan, vehicle_for};
+use crate::service::engine::{named_glider, resolve_plan, vehicle_for};
 use crate::service::extract::{JsonBody, PathId};
 use crate::service::problem::{ApiResult, Problem};
 use axum::Json;
@@ -38,16 +38,7 @@ pub async fn create(
 ) -> ApiResult<(StatusCode, Json<JobView>)> {
     caller.require_pilot()?;
     let plan = read_plan(body.plan, body.plan_toml)?;
-    let glider = match &body.glider {
-        Some(g) => Some(
-            state
-                .store
-                .glider(g)
-                .await?
-                .ok_or_else(|| Problem::invalid("glider", format!("no glider `{g}`")))?,
-        ),
-        None => None,
-    };
+    let glider = named_glider(&state, "glider", body.glider.as_deref()).await?;
     resolve_plan(&plan, glider.as_ref(), &vehicle_for(glider.as_ref())?)?;
     let payload = serde_json::json!({
         "plan": plan,
