@@ -2,11 +2,13 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, black_box, criterion_group, criterion_main};
 use glidepath::dive::{CycleCommand, NoSteps, simulate_cycle};
+use glidepath::env::analytic::DeepOcean;
 use glidepath::env::grid::Interpolation;
 use glidepath::env::{CurrentField, Environment};
 use glidepath::geo::GeoPoint;
 use glidepath::mission::{MissionState, run_mission};
 use glidepath::scenarios;
+use glidepath::supervision::{Fix, ForecastInputs, ModelState, forecast};
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 use glidepath::vehicle::{GlideDirection, Vehicle, VerticalTarget};
 
@@ -136,6 +138,41 @@ fn benches(c: &mut Criterion) {
                 &mut NoSteps,
             )
         })
+    });
+    group.finish();
+
+    // The service's hot path: one surfacing's forecast of the rest of a 37-day mission on the
+    // gridded field, with the internal model's corrections (after one cycle seen).
+    let long = scenarios::sea041_repeated(3);
+    let long_plan = long.validate(&vehicle, "sea041 x3").unwrap();
+    let long_grid = scenarios::ligurian_sea_for(&long)
+        .gridded_currents(40)
+        .unwrap();
+    let inputs = ForecastInputs {
+        plan: &long_plan,
+        vehicle: &vehicle,
+        currents: &long_grid,
+        bathymetry: &DeepOcean,
+    };
+    let mut model = ModelState::default();
+    model.assimilate(&long_plan, &Fix::launch(&long_plan));
+    let first = forecast(&inputs, &model).unwrap();
+    let mut model = first.model.clone();
+    let p = first.track[1];
+    model.assimilate(
+        &long_plan,
+        &Fix {
+            time_s: p[0],
+            position: GeoPoint::new(p[1] + 0.002, p[2] + 0.003),
+            energy_used_j: long_plan.battery_energy_j * (1.0 - p[3] / 100.0) * 1.1,
+            dive: 1,
+            ..Fix::launch(&long_plan)
+        },
+    );
+    let mut group = c.benchmark_group("service");
+    group.sample_size(20);
+    group.bench_function("forecast-37-days-gridded", |b| {
+        b.iter(|| forecast(black_box(&inputs), black_box(&model)).unwrap())
     });
     group.finish();
 }
