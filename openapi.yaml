@@ -2114,7 +2114,9 @@ components:
           - number
           - 'null'
           format: double
-          description: Energy used since launch, Wh.
+          description: |-
+            Energy used from the full pack, Wh (when both are given this wins over
+            `battery_percent`).
         fix_quality:
           oneOf:
           - type: 'null'
@@ -2185,8 +2187,9 @@ components:
         status:
           type: string
           description: |-
-            `used`, `late` (older than the newest report: stored, not used) or `rejected`
-            (implausible: stored, flagged, not used).
+            `used`, `late` (older than the newest report: stored, not used), `repeat` (the same
+            or an earlier dive number than the newest report: stored, not used) or `rejected`
+            (an implausible fix: stored, flagged, not used).
         time:
           type: string
     TargetView:
@@ -2266,6 +2269,11 @@ components:
           - 'null'
           format: int32
           minimum: 0
+        arrival_time:
+          type:
+          - string
+          - 'null'
+          description: The same, RFC 3339.
         arrival_time_s:
           type:
           - number

@@ -29,6 +29,10 @@ use serde::{Deserialize, Serialize};
 /// (a few kilometres, a few hours) says most about the next one, but fixes are noisy.
 const CURRENT_SMOOTHING: f64 = 0.6;
 
+/// The consumption factor is kept within this range: a glider using a fifth or five times
+/// what its model predicts has a fault to look at, not a calibration to apply.
+pub const FACTOR_RANGE: (f64, f64) = (0.2, 5.0);
+
 /// A surfacing as the model uses it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Fix {
@@ -91,12 +95,14 @@ pub struct EnergyCalibration {
 }
 
 impl EnergyCalibration {
-    /// Observed over predicted consumption (1 before any cycle has been seen).
+    /// Observed over predicted consumption: 1 until the glider has reported using energy,
+    /// then held within [`FACTOR_RANGE`] (battery readings are coarse: a percent of a 3 kWh
+    /// pack is about 20 cycles' worth).
     pub fn factor(&self) -> f64 {
-        if self.cycles == 0 || self.predicted_j <= 0.0 {
+        if self.cycles == 0 || self.predicted_j <= 0.0 || self.observed_j <= 0.0 {
             1.0
         } else {
-            self.observed_j / self.predicted_j
+            (self.observed_j / self.predicted_j).clamp(FACTOR_RANGE.0, FACTOR_RANGE.1)
         }
     }
 
@@ -112,7 +118,12 @@ impl EnergyCalibration {
     }
 
     fn add(&mut self, observed_j: f64, predicted_j: f64) {
-        if !(observed_j.is_finite() && predicted_j.is_finite() && predicted_j > 0.0) {
+        // A battery reading going up is noise (or a fault), not negative consumption.
+        if !(observed_j.is_finite()
+            && observed_j >= 0.0
+            && predicted_j.is_finite()
+            && predicted_j > 0.0)
+        {
             return;
         }
         self.observed_j += observed_j;
@@ -328,6 +339,8 @@ pub struct WaypointForecast {
     pub lon_deg: f64,
     /// Arrival, seconds since the Unix epoch (`None`: not reached before the mission stops).
     pub arrival_time_s: Option<f64>,
+    /// The same, RFC 3339.
+    pub arrival_time: Option<String>,
     pub arrival_dive: Option<u32>,
     pub battery_left_percent: Option<f64>,
 }
@@ -481,7 +494,8 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
         let (distance_m, bearing_deg) = distance_and_bearing(fix.position, target);
         let cycle = &plan.cycle_plans[s.navigation];
         let speed = 0.5 * (cycle.descent.horizontal_speed_mps + cycle.ascent.horizontal_speed_mps);
-        let compensate = plan.compensation.enabled && fix.dive + 1 >= plan.compensation.from_dive;
+        let compensate =
+            plan.compensation.enabled && fix.dive.saturating_add(1) >= plan.compensation.from_dive;
         let heading = match (compensate, model.observed_current) {
             (true, Some(c)) => compensated_heading_deg(bearing_deg, c, speed),
             _ => Some(bearing_deg),
@@ -497,15 +511,13 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
         }
     });
 
+    // The hits come in the order the remaining segments are flown (a waypoint may come back).
+    let mut hits = result.final_state.waypoints_hit.iter();
     let waypoints = plan.segments[segment..]
         .iter()
         .map(|s| {
             let (p, _) = plan.waypoints[s.to];
-            let hit = result
-                .final_state
-                .waypoints_hit
-                .iter()
-                .find(|h| h.waypoint == s.to);
+            let hit = hits.next().filter(|h| h.waypoint == s.to);
             let battery = hit.and_then(|h| {
                 result
                     .surfacings
@@ -519,6 +531,7 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
                 lat_deg: p.lat_deg,
                 lon_deg: p.lon_deg,
                 arrival_time_s: hit.map(|h| h.time_s),
+                arrival_time: hit.map(|h| crate::report::rfc3339(h.time_s)),
                 arrival_dive: hit.map(|h| h.dive),
                 battery_left_percent: battery,
             }
@@ -678,6 +691,13 @@ mod tests {
         // Ratios 1.2 and 1.4: sample sd 0.1414, standard error 0.1.
         assert!((e.factor_sigma().unwrap() - 0.1).abs() < 1e-9);
         e.add(f64::NAN, 10.0);
+        e.add(-5.0, 10.0);
         assert_eq!(e.cycles, 2);
+        // Coarse readings: nothing seen used yet is no information, and extremes are held.
+        let mut coarse = EnergyCalibration::default();
+        coarse.add(0.0, 10.0);
+        assert_eq!(coarse.factor(), 1.0);
+        coarse.add(1e9, 10.0);
+        assert_eq!(coarse.factor(), FACTOR_RANGE.1);
     }
 }

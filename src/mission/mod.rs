@@ -21,6 +21,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+/// More dives than any glider mission makes (a year of 10-minute dives is 52 560).
+pub const MAX_DIVES: u32 = 1_000_000;
+
 /// Everything needed to continue a mission from a surfacing: plain data, saved and resumed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MissionState {
@@ -82,6 +85,12 @@ impl MissionState {
             return Err(format!(
                 "energy used {} J must be zero or positive",
                 report.energy_used_j
+            ));
+        }
+        if report.dives > MAX_DIVES {
+            return Err(format!(
+                "dive number {} is beyond any mission ({MAX_DIVES})",
+                report.dives
             ));
         }
         if report.segment > plan.segments.len() {

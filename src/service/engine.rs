@@ -347,54 +347,63 @@ impl AppState {
         })
     }
 
-    /// The newest registered dataset of `kind` covering the point and time, loaded.
+    /// The newest registered dataset of `kind` covering the point and time, loaded. A dataset
+    /// that cannot be loaded (its file gone or broken) is marked failed, with the reason, and
+    /// the next newest is used, down to none (still water, deep ocean).
     async fn dataset(
         &self,
         kind: &str,
         time_s: f64,
         position: GeoPoint,
     ) -> ApiResult<Option<(DatasetRow, Arc<Loaded>)>> {
-        let Some(row) = self
-            .store
-            .newest_dataset_covering(kind, time_s, position.lat_deg, position.lon_deg)
-            .await?
-        else {
-            return Ok(None);
-        };
-        if let Some(loaded) = self.engine.cached(&row.id) {
-            return Ok(Some((row, loaded)));
-        }
-        let path = PathBuf::from(row.local_path.clone().unwrap_or_else(|| row.source.clone()));
-        let r = row.clone();
-        let loaded = tokio::task::spawn_blocking(move || -> Result<Loaded, String> {
-            match r.kind.as_str() {
-                "currents" => load_currents(
-                    &[path],
-                    r.east_var.as_deref(),
-                    r.north_var.as_deref(),
-                    Window {
-                        region: None,
-                        time: None,
-                    },
-                )
-                .map(|(f, _)| Loaded::Currents(f))
-                .map_err(|e| e.to_string()),
-                _ => load_bathymetry(&path, r.variable.as_deref(), None)
-                    .map(|(b, _)| Loaded::Bathymetry(b))
-                    .map_err(|e| e.to_string()),
+        for _ in 0..8 {
+            let Some(row) = self
+                .store
+                .newest_dataset_covering(kind, time_s, position.lat_deg, position.lon_deg)
+                .await?
+            else {
+                return Ok(None);
+            };
+            if let Some(loaded) = self.engine.cached(&row.id) {
+                return Ok(Some((row, loaded)));
             }
-        })
-        .await
-        .map_err(|e| Problem::internal(e.to_string()))?
-        .map_err(|e| {
-            Problem::unavailable(format!(
-                "dataset {} ({}) cannot be loaded: {e}",
-                row.name, row.id
-            ))
-        })?;
-        let loaded = Arc::new(loaded);
-        self.engine.keep(&row.id, loaded.clone());
-        Ok(Some((row, loaded)))
+            let path = PathBuf::from(row.local_path.clone().unwrap_or_else(|| row.source.clone()));
+            let r = row.clone();
+            let loaded = tokio::task::spawn_blocking(move || -> Result<Loaded, String> {
+                match r.kind.as_str() {
+                    "currents" => load_currents(
+                        &[path],
+                        r.east_var.as_deref(),
+                        r.north_var.as_deref(),
+                        Window {
+                            region: None,
+                            time: None,
+                        },
+                    )
+                    .map(|(f, _)| Loaded::Currents(f))
+                    .map_err(|e| e.to_string()),
+                    _ => load_bathymetry(&path, r.variable.as_deref(), None)
+                        .map(|(b, _)| Loaded::Bathymetry(b))
+                        .map_err(|e| e.to_string()),
+                }
+            })
+            .await
+            .map_err(|e| Problem::internal(e.to_string()))?;
+            match loaded {
+                Ok(loaded) => {
+                    let loaded = Arc::new(loaded);
+                    self.engine.keep(&row.id, loaded.clone());
+                    return Ok(Some((row, loaded)));
+                }
+                Err(e) => {
+                    tracing::error!(dataset = %row.id, name = %row.name, error = %e, "dataset cannot be loaded: marked failed");
+                    self.store
+                        .dataset_failed(&row.id, &format!("cannot be loaded: {e}"))
+                        .await?;
+                }
+            }
+        }
+        Ok(None)
     }
 
     /// The forecast from `model` (whose last fix is the start), stored as a row ready to insert.
@@ -439,6 +448,15 @@ impl AppState {
         .map_err(|e| Problem::internal(format!("the forecast failed: {e}")))?
         .map_err(|e| Problem::invalid("surfacing", e))?;
         drop(permit);
+        if !(result.end.time_s.is_finite()
+            && result.end.energy_left_percent.is_finite()
+            && result.energy_factor.is_finite())
+        {
+            return Err(Problem::invalid(
+                "surfacing",
+                "the forecast from this report is not finite: check the battery and time fields",
+            ));
+        }
         self.metrics
             .forecast_seconds
             .get_or_create(&super::metrics::TriggerLabels {

@@ -55,6 +55,10 @@ pub struct AppState {
 pub enum StartError {
     #[error(transparent)]
     Store(#[from] StoreError),
+    #[error(
+        "GLIDEPATH_ADMIN_TOKEN is a token that was revoked: set a new one (or unset it and create tokens with `glidepath token create`)"
+    )]
+    RevokedAdminToken,
     #[error("cannot listen on {addr}: {detail}")]
     Listen { addr: String, detail: String },
 }
@@ -110,6 +114,9 @@ pub async fn start(
     match admin_token.filter(|t| !t.trim().is_empty()) {
         Some(token) => {
             if store.find_token(token.trim()).await?.is_none() {
+                if store.token_known(token.trim()).await? {
+                    return Err(StartError::RevokedAdminToken);
+                }
                 store
                     .insert_token(
                         token.trim(),

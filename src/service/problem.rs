@@ -87,6 +87,9 @@ impl IntoResponse for Problem {
 
 impl From<crate::store::StoreError> for Problem {
     fn from(e: crate::store::StoreError) -> Self {
+        if let crate::store::StoreError::Conflict(detail) = e {
+            return Problem::conflict(detail);
+        }
         tracing::error!(error = %e, "storage error");
         Problem::unavailable(format!("the database did not answer: {e}"))
     }

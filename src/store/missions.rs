@@ -112,16 +112,25 @@ impl Store {
     ) -> Result<bool, StoreError> {
         let updated = with_pool!(self, p => {
             let mut tx = p.begin().await?;
-            let n = sqlx::query("UPDATE missions SET status = $3, glider_id = $4, revision = revision + 1, updated_at = $5 WHERE id = $1 AND revision = $2")
+            let n = match sqlx::query("UPDATE missions SET status = $3, glider_id = $4, revision = revision + 1, updated_at = $5 WHERE id = $1 AND revision = $2")
                 .bind(id).bind(expected_revision).bind(status).bind(glider_id).bind(now)
-                .execute(&mut *tx).await?.rows_affected();
+                .execute(&mut *tx).await
+            {
+                Ok(r) => r.rows_affected(),
+                Err(sqlx::Error::Database(e)) if e.is_unique_violation() => {
+                    return Err(StoreError::Conflict(
+                        "the glider already flies another mission".into(),
+                    ));
+                }
+                Err(e) => return Err(e.into()),
+            };
             if n == 1 {
                 sqlx::query("INSERT INTO mission_events (id, mission_id, action, detail, author, created_at) VALUES ($1, $2, $3, $4, $5, $6)")
                     .bind(new_id()).bind(id).bind(action).bind(detail).bind(author).bind(now)
                     .execute(&mut *tx).await?;
                 tx.commit().await?;
             }
-            Ok::<bool, sqlx::Error>(n == 1)
+            Ok::<bool, StoreError>(n == 1)
         })?;
         Ok(updated)
     }

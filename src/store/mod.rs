@@ -33,6 +33,8 @@ pub enum StoreError {
     UnknownScheme(String),
     #[error("stored {what} is not valid JSON: {detail}")]
     Corrupt { what: &'static str, detail: String },
+    #[error("{0}")]
+    Conflict(String),
     #[error("cannot create the database directory {path}: {detail}")]
     Directory { path: String, detail: String },
 }

@@ -99,6 +99,13 @@ impl Store {
         Ok(row)
     }
 
+    /// Whether a token with this secret was ever stored (live or revoked).
+    pub async fn token_known(&self, token: &str) -> Result<bool, StoreError> {
+        let n: i64 = with_pool!(self, p => sqlx::query_scalar("SELECT COUNT(*) FROM tokens WHERE token_hash = $1")
+            .bind(hash_token(token)).fetch_one(p).await)?;
+        Ok(n > 0)
+    }
+
     pub async fn list_tokens(&self) -> Result<Vec<TokenRow>, StoreError> {
         let rows = with_pool!(self, p => sqlx::query_as::<_, TokenRow>(
             "SELECT id, role, glider_id, label, created_at, revoked_at FROM tokens ORDER BY created_at, id",

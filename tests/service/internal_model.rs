@@ -70,10 +70,10 @@ on_both_databases!(
             "{c}"
         );
         assert_eq!(last["last_cycle"]["current_source"], "model_dead_reckoning");
-        // The heading compensates a current from the south-east... towards the north-west: the
-        // glider, heading south-east, points further east than the bearing.
+        // The current flows towards the north-west, mostly against the south-easterly track
+        // and a little across it from its left: the glider steers right of the bearing.
         let compensation = last["steering"]["compensation_deg"].as_f64().unwrap();
-        assert!(compensation.abs() > 1.0, "{compensation}");
+        assert!(compensation > 1.0, "{compensation}");
         // Every forecast is kept, with its inputs.
         let history = s
             .ok_get(ADMIN, &format!("/v1/missions/{mission}/forecasts"))

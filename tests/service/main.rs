@@ -12,3 +12,4 @@ mod auth;
 mod internal_model;
 mod jobs;
 mod resilience;
+mod review_findings;

@@ -168,8 +168,14 @@ pub async fn queue_replans(
     let now = crate::service::now_rfc3339();
     for status in ["active", "paused"] {
         for m in state.store.list_missions(Some(status)).await? {
-            let Some(f) = state.latest_forecast(&m.id).await? else {
-                continue;
+            // One mission's unreadable forecast must not hold back the others' replans.
+            let f = match state.latest_forecast(&m.id).await {
+                Ok(Some(f)) => f,
+                Ok(None) => continue,
+                Err(p) => {
+                    tracing::warn!(mission = %m.id, error = %p.detail, "not replanned");
+                    continue;
+                }
             };
             let Some(fix) = f.model.last_fix else {
                 continue;

@@ -380,8 +380,7 @@ pub async fn start(
         )));
     };
     match m.status.as_str() {
-        "planned" | "paused" => {}
-        "active" => return Ok(Json(mission_view(&state, m).await?)),
+        "planned" | "paused" | "active" => {}
         other => {
             return Err(Problem::conflict(format!("mission {id} is {other}")));
         }
@@ -394,20 +393,48 @@ pub async fn start(
             )));
         }
     }
-    let first_start = m.status == "planned";
-    let view = transition(&state, &caller, m, "active", Some(glider_id), "start", None).await?;
-    if first_start {
-        // The open-loop forecast from launch: what the next surfacings are compared with.
-        let m = find_mission(&state, &id).await?;
-        let revision = m.revision;
-        let ctx = state.mission_context(m).await?;
-        let plan = &ctx.resolved;
+    // The open-loop forecast from launch (what the next surfacings are compared with) is
+    // computed first: a start that cannot forecast changes nothing. A mission active without
+    // any forecast (an older failure) gets one here.
+    let needs_forecast = state.store.latest_forecast(&id).await?.is_none();
+    let launch = if needs_forecast {
+        let ctx = state.mission_context(m.clone()).await?;
         let mut model = ModelState::default();
-        model.assimilate(plan, &Fix::launch(plan));
-        let (_, row) = state
-            .compute_forecast(&ctx, model, None, "start", None, None)
-            .await?;
-        state.store.record_forecast(&id, revision, &row).await?;
+        model.assimilate(&ctx.resolved, &Fix::launch(&ctx.resolved));
+        Some(
+            state
+                .compute_forecast(&ctx, model, None, "start", None, None)
+                .await?
+                .1,
+        )
+    } else {
+        None
+    };
+    let view = if m.status == "active" {
+        Json(mission_view(&state, m.clone()).await?)
+    } else {
+        transition(
+            &state,
+            &caller,
+            m.clone(),
+            "active",
+            Some(glider_id),
+            "start",
+            None,
+        )
+        .await?
+    };
+    if let Some(row) = launch {
+        let revision = if m.status == "active" {
+            m.revision
+        } else {
+            m.revision + 1
+        };
+        if !state.store.record_forecast(&id, revision, &row).await? {
+            return Err(Problem::conflict(format!(
+                "mission {id} changed while it was started; start it again"
+            )));
+        }
     }
     Ok(view)
 }
@@ -762,11 +789,11 @@ pub async fn track(
     props.insert("kind".into(), "observed".into());
     props.insert("surfacings".into(), observed.len().into());
     features.push(Feature {
-        geometry: Some(Geometry::new(if observed.len() == 1 {
-            Value::Point(observed[0].clone())
-        } else {
-            Value::LineString(observed)
-        })),
+        geometry: match observed.len() {
+            0 => None,
+            1 => Some(Geometry::new(Value::Point(observed[0].clone()))),
+            _ => Some(Geometry::new(Value::LineString(observed))),
+        },
         properties: Some(props),
         ..Default::default()
     });

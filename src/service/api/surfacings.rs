@@ -59,7 +59,8 @@ pub struct SurfacingBody {
     pub dive: u32,
     /// Battery left, percent (give this, `energy_used_wh`, or both).
     pub battery_percent: Option<f64>,
-    /// Energy used since launch, Wh.
+    /// Energy used from the full pack, Wh (when both are given this wins over
+    /// `battery_percent`).
     pub energy_used_wh: Option<f64>,
     pub voltage_v: Option<f64>,
     /// Where the glider's dead reckoning put it.
@@ -82,8 +83,9 @@ pub struct SurfacingView {
     pub dive: u32,
     pub lat_deg: f64,
     pub lon_deg: f64,
-    /// `used`, `late` (older than the newest report: stored, not used) or `rejected`
-    /// (implausible: stored, flagged, not used).
+    /// `used`, `late` (older than the newest report: stored, not used), `repeat` (the same
+    /// or an earlier dive number than the newest report: stored, not used) or `rejected`
+    /// (an implausible fix: stored, flagged, not used).
     pub status: String,
     pub flag: Option<String>,
     pub received_at: String,
@@ -116,15 +118,59 @@ struct Checked {
     body: SurfacingBody,
 }
 
-fn check(body: SurfacingBody, capacity_j: f64) -> ApiResult<Checked> {
+fn check(
+    body: SurfacingBody,
+    plan: &crate::mission::ResolvedPlan,
+    now_s: f64,
+) -> ApiResult<Checked> {
+    let capacity_j = plan.battery_energy_j;
     let time_s = parse_time("time", &body.time)?;
+    if time_s > now_s + 86_400.0 {
+        return Err(Problem::invalid(
+            "time",
+            format!(
+                "{} is more than a day in the future: check the glider's clock",
+                body.time
+            ),
+        ));
+    }
+    if time_s < plan.start_time_s - 86_400.0 {
+        return Err(Problem::invalid(
+            "time",
+            format!(
+                "{} is before the mission's start ({})",
+                body.time,
+                crate::report::rfc3339(plan.start_time_s)
+            ),
+        ));
+    }
+    if body.dive > crate::mission::MAX_DIVES {
+        return Err(Problem::invalid(
+            "dive",
+            format!("dive {} is beyond any mission", body.dive),
+        ));
+    }
+    if let Some(s) = body.segment {
+        if s >= plan.segments.len() {
+            return Err(Problem::invalid(
+                "segment",
+                format!(
+                    "segment {s} does not exist: the plan has {} (0-based)",
+                    plan.segments.len()
+                ),
+            ));
+        }
+    }
     let position = check_position("lat_deg", body.lat_deg, "lon_deg", body.lon_deg)?;
     let energy_used_j = match (body.energy_used_wh, body.battery_percent) {
         (Some(wh), _) => {
-            if !(wh.is_finite() && wh >= 0.0) {
+            if !(wh.is_finite() && wh >= 0.0 && wh * 3600.0 <= capacity_j) {
                 return Err(Problem::invalid(
                     "energy_used_wh",
-                    format!("{wh} Wh must be zero or positive"),
+                    format!(
+                        "{wh} Wh must be between 0 and the pack's {:.0} Wh",
+                        capacity_j / 3600.0
+                    ),
                 ));
             }
             wh * 3600.0
@@ -223,22 +269,43 @@ fn check(body: SurfacingBody, capacity_j: f64) -> ApiResult<Checked> {
     })
 }
 
-/// Why a fix cannot be right, given the used fixes around it in time.
-fn implausible(fix: &Fix, history: &[SurfacingRow], max_speed_mps: f64) -> Option<String> {
-    let used: Vec<&SurfacingRow> = history.iter().filter(|s| s.flag.is_none()).collect();
-    let before = used.iter().rev().find(|s| s.time_s < fix.time_s);
-    let after = used.iter().find(|s| s.time_s > fix.time_s);
-    for neighbour in [before, after].into_iter().flatten() {
-        let p = GeoPoint::new(neighbour.lat_deg, neighbour.lon_deg);
+/// Why a fix cannot be right, given the used fixes around it in time (and the launch, or the
+/// model's last fix, before the first of them).
+fn implausible(
+    fix: &Fix,
+    history: &[SurfacingRow],
+    model: &ModelState,
+    max_speed_mps: f64,
+) -> Option<String> {
+    let used: Vec<(f64, GeoPoint)> = model
+        .last_fix
+        .iter()
+        .map(|f| (f.time_s, f.position))
+        .chain(
+            history
+                .iter()
+                .filter(|s| s.flag.is_none())
+                .map(|s| (s.time_s, GeoPoint::new(s.lat_deg, s.lon_deg))),
+        )
+        .collect();
+    let before = used
+        .iter()
+        .filter(|(t, _)| *t < fix.time_s)
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    let after = used
+        .iter()
+        .filter(|(t, _)| *t > fix.time_s)
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    for &(t, p) in [before, after].into_iter().flatten() {
         let d = distance_m(p, fix.position);
-        let dt = (fix.time_s - neighbour.time_s).abs();
+        let dt = (fix.time_s - t).abs();
         let speed = d / dt.max(1.0);
         if speed > max_speed_mps && d > 500.0 {
             return Some(format!(
                 "implausible fix: {:.0} m in {:.0} s from the fix at {} is {:.1} m/s, more than {max_speed_mps} m/s",
                 d,
                 dt,
-                crate::report::rfc3339(neighbour.time_s),
+                crate::report::rfc3339(t),
                 speed
             ));
         }
@@ -251,6 +318,7 @@ fn answer(row: &SurfacingRow, forecast: ForecastView, duplicate: bool) -> ApiRes
     let status = match row.flag.as_deref() {
         None => "used",
         Some(f) if f.starts_with("late") => "late",
+        Some(f) if f.starts_with("dive ") => "repeat",
         Some(_) => "rejected",
     };
     let view = SurfacingView {
@@ -318,11 +386,15 @@ pub async fn post(
     PathId(glider): PathId,
     JsonBody(body): JsonBody<SurfacingBody>,
 ) -> ApiResult<Response> {
-    let glider = state
-        .store
-        .glider(&glider)
-        .await?
-        .ok_or_else(|| Problem::not_found(format!("no glider `{glider}`")))?;
+    let Some(glider) = state.store.glider(&glider).await? else {
+        // An ingest token learns nothing about other gliders, not even whether they exist.
+        if caller.role == crate::store::tokens::Role::Ingest {
+            return Err(Problem::forbidden(
+                "this ingest token belongs to another glider",
+            ));
+        }
+        return Err(Problem::not_found(format!("no glider `{glider}`")));
+    };
     caller.require_ingest_for(&glider.id)?;
     tracing::Span::current().record("glider", glider.id.as_str());
     let mission = state
@@ -337,7 +409,7 @@ pub async fn post(
         })?;
     tracing::Span::current().record("mission", mission.id.as_str());
     let ctx = state.mission_context(mission.clone()).await?;
-    let checked = check(body, ctx.resolved.battery_energy_j)?;
+    let checked = check(body, &ctx.resolved, crate::service::now_s())?;
     let fix = checked.fix;
     let key = report_key(fix.time_s, fix.position, fix.dive);
     if let Some(first) = state.store.surfacing_by_key(&glider.id, &key).await? {
@@ -356,6 +428,12 @@ pub async fn post(
             .mission(&mission.id)
             .await?
             .ok_or_else(|| Problem::not_found("the mission disappeared"))?;
+        if !matches!(mission.status.as_str(), "active" | "paused") {
+            return Err(Problem::conflict(format!(
+                "mission {} is {}: it takes no more surfacings",
+                mission.id, mission.status
+            )));
+        }
         let revision = mission.revision;
         let ctx = state.mission_context(mission).await?;
         let history = state.store.surfacings(&ctx.mission.id).await?;
@@ -364,12 +442,13 @@ pub async fn post(
             .as_ref()
             .map(|f| f.model.clone())
             .unwrap_or_else(ModelState::default);
-        let newest_used = history
+        let newest = history
             .iter()
             .filter(|s| s.flag.is_none())
-            .map(|s| s.time_s)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let flag = if let Some(why) = implausible(&fix, &history, state.config.max_ground_speed_mps)
+            .max_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        let newest_used = newest.map_or(f64::NEG_INFINITY, |s| s.time_s);
+        let flag = if let Some(why) =
+            implausible(&fix, &history, &model, state.config.max_ground_speed_mps)
         {
             Some(why)
         } else if fix.time_s <= newest_used
@@ -382,7 +461,14 @@ pub async fn post(
                 crate::report::rfc3339(newest_used)
             ))
         } else {
-            None
+            newest.filter(|n| fix.dive as i64 <= n.dive).map(|n| {
+                format!(
+                    "dive {} after dive {} at {}: a repeated fix of the same surfacing, or a dive counter gone backwards; stored, not used",
+                    fix.dive,
+                    n.dive,
+                    crate::report::rfc3339(n.time_s)
+                )
+            })
         };
         let surfacing_id = new_id();
         let (forecast_row, view) = match (&flag, &latest) {
@@ -403,7 +489,9 @@ pub async fn post(
             }
             (Some(_), Some(latest)) => (None, latest.view.clone()),
             (Some(why), None) => {
-                return Err(Problem::invalid("lat_deg", why.clone()));
+                return Err(Problem::conflict(format!(
+                    "the mission has no forecast to answer with yet, and this report is not used: {why}"
+                )));
             }
         };
         let row = SurfacingRow {
@@ -467,6 +555,7 @@ pub async fn list(
                 status: match s.flag.as_deref() {
                     None => "used".into(),
                     Some(f) if f.starts_with("late") => "late".into(),
+                    Some(f) if f.starts_with("dive ") => "repeat".into(),
                     Some(_) => "rejected".into(),
                 },
                 id: s.id,
