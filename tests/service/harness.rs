@@ -122,6 +122,9 @@ pub fn test_config(db: &TestDb) -> ServiceConfig {
         database_url: db.url.clone(),
         job_poll_interval_s: 0.05,
         replan_interval_s: 0.0,
+        // Small enough that an oversized test body fits in the socket buffers: the server
+        // answers 413 before the client has to stop writing (no reset mid-send).
+        max_body_bytes: 64 * 1024,
         ..ServiceConfig::default()
     }
 }

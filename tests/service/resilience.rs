@@ -85,7 +85,7 @@ on_both_databases!(
             (422, Some("battery_percent"))
         );
         // Oversized bodies.
-        let big = json!({"plan": {"name": "x".repeat(2 << 20)}});
+        let big = json!({"plan": {"name": "x".repeat(100 * 1024)}});
         let (st, p) = s.post(ADMIN, "/v1/missions", &big).await;
         assert_eq!(st.as_u16(), 413, "{p}");
         // Unknown glider, mission, route.
