@@ -90,3 +90,17 @@ impl<S: Send + Sync> FromRequestParts<S> for PathId {
         Ok(PathId(id))
     }
 }
+
+/// Query-string parameters; unreadable ones are a problem+json 400 naming them.
+pub struct QueryParams<T>(pub T);
+
+impl<S: Send + Sync, T: DeserializeOwned> FromRequestParts<S> for QueryParams<T> {
+    type Rejection = Problem;
+
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, Self::Rejection> {
+        axum::extract::Query::<T>::from_request_parts(parts, state)
+            .await
+            .map(|axum::extract::Query(q)| QueryParams(q))
+            .map_err(|e| Problem::bad_request(format!("query string: {}", e.body_text())))
+    }
+}

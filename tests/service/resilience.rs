@@ -93,6 +93,12 @@ on_both_databases!(
         assert_eq!(st.as_u16(), 404);
         let (st, _) = s.get(ADMIN, "/v1/missions/nope/forecast").await;
         assert_eq!(st.as_u16(), 404);
+        let (st, p) = s.get(ADMIN, "/v1/missions/x/track?forecasts=-1").await;
+        assert_eq!(st.as_u16(), 400);
+        assert!(
+            p["detail"].as_str().unwrap().contains("query string"),
+            "{p}"
+        );
         let (st, p) = s.get(ADMIN, "/v1/nothing-here").await;
         assert_eq!((st.as_u16(), p["status"].as_u64()), (404, Some(404)));
         // A plan error names the plan's field.

@@ -9,13 +9,13 @@ use crate::env::netcdf::bathymetry::inspect_bathymetry;
 use crate::env::netcdf::currents::inspect_currents;
 use crate::service::AppState;
 use crate::service::auth::Caller;
-use crate::service::extract::{JsonBody, PathId};
+use crate::service::extract::{JsonBody, PathId, QueryParams};
 use crate::service::problem::{ApiResult, Problem};
 use crate::store::datasets::DatasetRow;
 use crate::store::jobs::JobRow;
 use crate::store::{from_json, new_id};
 use axum::Json;
-use axum::extract::{Query, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -362,7 +362,7 @@ pub struct JobFilter {
 pub async fn jobs(
     State(state): State<AppState>,
     caller: Caller,
-    Query(filter): Query<JobFilter>,
+    QueryParams(filter): QueryParams<JobFilter>,
 ) -> ApiResult<Json<Vec<JobView>>> {
     caller.require_pilot()?;
     let rows = state.store.jobs(filter.kind.as_deref()).await?;

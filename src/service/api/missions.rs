@@ -6,13 +6,13 @@ use crate::mission::{MissionPlan, PlanFormat};
 use crate::service::AppState;
 use crate::service::auth::Caller;
 use crate::service::engine::{ForecastView, named_glider, resolve_plan, vehicle_for};
-use crate::service::extract::{JsonBody, PathId};
+use crate::service::extract::{JsonBody, PathId, QueryParams};
 use crate::service::problem::{ApiResult, Problem};
 use crate::store::missions::{MissionEventRow, MissionRow, PlanVersionRow};
 use crate::store::{from_json, new_id, to_json};
 use crate::supervision::{Fix, ModelState};
 use axum::Json;
-use axum::extract::{Query, State};
+use axum::extract::State;
 use axum::http::StatusCode;
 use serde::{Deserialize, Serialize};
 use utoipa::{IntoParams, ToSchema};
@@ -252,7 +252,7 @@ pub async fn create(
 pub async fn list(
     State(state): State<AppState>,
     caller: Caller,
-    Query(filter): Query<MissionFilter>,
+    QueryParams(filter): QueryParams<MissionFilter>,
 ) -> ApiResult<Json<Vec<MissionView>>> {
     caller.require_pilot()?;
     let rows = state.store.list_missions(filter.status.as_deref()).await?;
@@ -772,7 +772,7 @@ pub async fn track(
     State(state): State<AppState>,
     caller: Caller,
     PathId(id): PathId,
-    Query(q): Query<TrackQuery>,
+    QueryParams(q): QueryParams<TrackQuery>,
 ) -> ApiResult<axum::response::Response> {
     use axum::response::IntoResponse;
     use geojson::{Feature, FeatureCollection, Geometry, JsonObject, Value};
