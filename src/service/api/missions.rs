@@ -196,6 +196,19 @@ pub(crate) fn read_plan(
     }
 }
 
+/// A request's plan (JSON or TOML) and glider, checked against each other.
+pub(crate) async fn checked_plan(
+    state: &AppState,
+    plan: Option<serde_json::Value>,
+    plan_toml: Option<String>,
+    glider: Option<&str>,
+) -> ApiResult<(MissionPlan, Option<crate::store::gliders::GliderRow>)> {
+    let plan = read_plan(plan, plan_toml)?;
+    let glider = named_glider(state, "glider", glider).await?;
+    resolve_plan(&plan, glider.as_ref(), &vehicle_for(glider.as_ref())?)?;
+    Ok((plan, glider))
+}
+
 #[utoipa::path(post, path = "/v1/missions", tag = "missions", request_body = NewMission,
     security(("bearer" = [])),
     responses((status = 201, description = "Created (status `planned`)", body = MissionView),
@@ -208,10 +221,8 @@ pub async fn create(
     JsonBody(body): JsonBody<NewMission>,
 ) -> ApiResult<(StatusCode, Json<MissionView>)> {
     caller.require_pilot()?;
-    let plan = read_plan(body.plan, body.plan_toml)?;
-    let glider = named_glider(&state, "glider", body.glider.as_deref()).await?;
-    let vehicle = vehicle_for(glider.as_ref())?;
-    resolve_plan(&plan, glider.as_ref(), &vehicle)?;
+    let (plan, glider) =
+        checked_plan(&state, body.plan, body.plan_toml, body.glider.as_deref()).await?;
     let now = crate::service::now_rfc3339();
     let name = body.name.unwrap_or_else(|| plan.name.clone());
     if name.len() > 200 {

@@ -1,10 +1,9 @@
 //! `/v1/simulations`: an ad hoc plan run as a background job, for pilots comparing options.
 
-use super::missions::read_plan;
+use super::missions::checked_plan;
 use crate::service::AppState;
 use crate::service::api::datasets::JobView;
 use crate::service::auth::Caller;
-use crate::service::engine::{named_glider, resolve_plan, vehicle_for};
 use crate::service::extract::{JsonBody, PathId};
 use crate::service::problem::{ApiResult, Problem};
 use axum::Json;
@@ -37,9 +36,8 @@ pub async fn create(
     JsonBody(body): JsonBody<NewSimulation>,
 ) -> ApiResult<(StatusCode, Json<JobView>)> {
     caller.require_pilot()?;
-    let plan = read_plan(body.plan, body.plan_toml)?;
-    let glider = named_glider(&state, "glider", body.glider.as_deref()).await?;
-    resolve_plan(&plan, glider.as_ref(), &vehicle_for(glider.as_ref())?)?;
+    let (plan, glider) =
+        checked_plan(&state, body.plan, body.plan_toml, body.glider.as_deref()).await?;
     let payload = serde_json::json!({
         "plan": plan,
         "glider_id": glider.map(|g| g.id),

@@ -91,6 +91,31 @@ pub struct SurfacingView {
     pub received_at: String,
 }
 
+impl SurfacingView {
+    fn from_row(row: &SurfacingRow) -> ApiResult<Self> {
+        let body: SurfacingBody = from_json("surfacing", &row.report)?;
+        // The flag's first word says why a report was not used (see `post`).
+        let status = match row.flag.as_deref() {
+            None => "used",
+            Some(f) if f.starts_with("late") => "late",
+            Some(f) if f.starts_with("dive ") => "repeat",
+            Some(_) => "rejected",
+        };
+        Ok(Self {
+            id: row.id.clone(),
+            glider_id: row.glider_id.clone(),
+            mission_id: row.mission_id.clone(),
+            time: body.time,
+            dive: body.dive,
+            lat_deg: row.lat_deg,
+            lon_deg: row.lon_deg,
+            status: status.into(),
+            flag: row.flag.clone(),
+            received_at: row.received_at.clone(),
+        })
+    }
+}
+
 /// The answer to a surfacing.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct SurfacingAnswer {
@@ -314,25 +339,7 @@ fn implausible(
 }
 
 fn answer(row: &SurfacingRow, forecast: ForecastView, duplicate: bool) -> ApiResult<Response> {
-    let body: SurfacingBody = from_json("surfacing", &row.report)?;
-    let status = match row.flag.as_deref() {
-        None => "used",
-        Some(f) if f.starts_with("late") => "late",
-        Some(f) if f.starts_with("dive ") => "repeat",
-        Some(_) => "rejected",
-    };
-    let view = SurfacingView {
-        id: row.id.clone(),
-        glider_id: row.glider_id.clone(),
-        mission_id: row.mission_id.clone(),
-        time: body.time,
-        dive: body.dive,
-        lat_deg: row.lat_deg,
-        lon_deg: row.lon_deg,
-        status: status.into(),
-        flag: row.flag.clone(),
-        received_at: row.received_at.clone(),
-    };
+    let view = SurfacingView::from_row(row)?;
     let mut headers = HeaderMap::new();
     headers.insert(
         "glidepath-duplicate",
@@ -550,24 +557,7 @@ pub async fn list(
             continue;
         }
         for s in state.store.surfacings(&m.id).await? {
-            let body: SurfacingBody = from_json("surfacing", &s.report)?;
-            out.push(SurfacingView {
-                status: match s.flag.as_deref() {
-                    None => "used".into(),
-                    Some(f) if f.starts_with("late") => "late".into(),
-                    Some(f) if f.starts_with("dive ") => "repeat".into(),
-                    Some(_) => "rejected".into(),
-                },
-                id: s.id,
-                glider_id: s.glider_id,
-                mission_id: s.mission_id,
-                time: body.time,
-                dive: body.dive,
-                lat_deg: s.lat_deg,
-                lon_deg: s.lon_deg,
-                flag: s.flag,
-                received_at: s.received_at,
-            });
+            out.push(SurfacingView::from_row(&s)?);
         }
     }
     Ok(Json(out))
