@@ -117,10 +117,10 @@ pub fn serve(
 }
 
 pub fn token(command: TokenCommand) -> Result<()> {
-    let (db, action) = match &command {
-        TokenCommand::Create { db, .. } => (db, "create"),
-        TokenCommand::List { db } => (db, "list"),
-        TokenCommand::Revoke { db, .. } => (db, "revoke"),
+    let db = match &command {
+        TokenCommand::Create { db, .. }
+        | TokenCommand::List { db }
+        | TokenCommand::Revoke { db, .. } => db,
     };
     let config = load_config(db.config.as_deref(), None, db.database_url.clone())?;
     runtime()?.block_on(async move {
@@ -186,7 +186,6 @@ pub fn token(command: TokenCommand) -> Result<()> {
             }
         }
         store.close().await;
-        let _ = action;
         Ok(())
     })
 }

@@ -250,11 +250,8 @@ async fn readyz(State(state): State<AppState>) -> Response {
 }
 
 async fn metrics_text(State(state): State<AppState>) -> Response {
-    if let (Ok(active), Ok(paused)) = (
-        state.store.count_missions("active").await,
-        state.store.count_missions("paused").await,
-    ) {
-        state.metrics.active_missions.set(active + paused);
+    if let Ok(n) = state.store.count_flown_missions().await {
+        state.metrics.active_missions.set(n);
     }
     (
         [(

@@ -66,20 +66,18 @@ pub async fn run(state: AppState, stop: &mut watch::Receiver<bool>) {
 async fn periodic_replan(state: &AppState) {
     let now = super::now_rfc3339();
     let mut queued = 0;
-    for status in ["active", "paused"] {
-        let Ok(missions) = state.store.list_missions(Some(status)).await else {
-            return;
-        };
-        for m in missions {
-            let payload = serde_json::json!({"mission_id": m.id, "reason": "periodic"});
-            if state
-                .store
-                .enqueue_job("replan", &payload.to_string(), &now)
-                .await
-                .is_ok()
-            {
-                queued += 1;
-            }
+    let Ok(missions) = state.store.flown_missions().await else {
+        return;
+    };
+    for m in missions {
+        let payload = serde_json::json!({"mission_id": m.id, "reason": "periodic"});
+        if state
+            .store
+            .enqueue_job("replan", &payload.to_string(), &now)
+            .await
+            .is_ok()
+        {
+            queued += 1;
         }
     }
     tracing::info!(jobs = queued, "periodic replanning queued");

@@ -78,9 +78,18 @@ impl Store {
         Ok(rows)
     }
 
-    pub async fn count_missions(&self, status: &str) -> Result<i64, StoreError> {
-        let n: i64 = with_pool!(self, p => sqlx::query_scalar("SELECT COUNT(*) FROM missions WHERE status = $1")
-            .bind(status).fetch_one(p).await)?;
+    /// Missions being flown (active or paused), oldest first.
+    pub async fn flown_missions(&self) -> Result<Vec<MissionRow>, StoreError> {
+        let rows = with_pool!(self, p => sqlx::query_as::<_, MissionRow>(&format!(
+            "SELECT {COLUMNS} FROM missions WHERE status IN ('active', 'paused') ORDER BY created_at, id"
+        ))
+        .fetch_all(p).await)?;
+        Ok(rows)
+    }
+
+    pub async fn count_flown_missions(&self) -> Result<i64, StoreError> {
+        let n: i64 = with_pool!(self, p => sqlx::query_scalar("SELECT COUNT(*) FROM missions WHERE status IN ('active', 'paused')")
+            .fetch_one(p).await)?;
         Ok(n)
     }
 

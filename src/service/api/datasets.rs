@@ -166,35 +166,33 @@ pub async fn queue_replans(
 ) -> ApiResult<Vec<String>> {
     let mut jobs = Vec::new();
     let now = crate::service::now_rfc3339();
-    for status in ["active", "paused"] {
-        for m in state.store.list_missions(Some(status)).await? {
-            // One mission's unreadable forecast must not hold back the others' replans.
-            let f = match state.latest_forecast(&m.id).await {
-                Ok(Some(f)) => f,
-                Ok(None) => continue,
-                Err(p) => {
-                    tracing::warn!(mission = %m.id, error = %p.detail, "not replanned");
-                    continue;
-                }
-            };
-            let Some(fix) = f.model.last_fix else {
+    for m in state.store.flown_missions().await? {
+        // One mission's unreadable forecast must not hold back the others' replans.
+        let f = match state.latest_forecast(&m.id).await {
+            Ok(Some(f)) => f,
+            Ok(None) => continue,
+            Err(p) => {
+                tracing::warn!(mission = %m.id, error = %p.detail, "not replanned");
                 continue;
-            };
-            let inside = |lo: Option<f64>, hi: Option<f64>, v: f64| {
-                lo.is_none_or(|lo| lo <= v) && hi.is_none_or(|hi| hi >= v)
-            };
-            if inside(d.lat_min_deg, d.lat_max_deg, fix.position.lat_deg)
-                && inside(d.lon_min_deg, d.lon_max_deg, fix.position.lon_deg)
-            {
-                let payload =
-                    serde_json::json!({"mission_id": m.id, "reason": reason, "dataset_id": d.id});
-                jobs.push(
-                    state
-                        .store
-                        .enqueue_job("replan", &payload.to_string(), &now)
-                        .await?,
-                );
             }
+        };
+        let Some(fix) = f.model.last_fix else {
+            continue;
+        };
+        let inside = |lo: Option<f64>, hi: Option<f64>, v: f64| {
+            lo.is_none_or(|lo| lo <= v) && hi.is_none_or(|hi| hi >= v)
+        };
+        if inside(d.lat_min_deg, d.lat_max_deg, fix.position.lat_deg)
+            && inside(d.lon_min_deg, d.lon_max_deg, fix.position.lon_deg)
+        {
+            let payload =
+                serde_json::json!({"mission_id": m.id, "reason": reason, "dataset_id": d.id});
+            jobs.push(
+                state
+                    .store
+                    .enqueue_job("replan", &payload.to_string(), &now)
+                    .await?,
+            );
         }
     }
     Ok(jobs)

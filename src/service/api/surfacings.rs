@@ -187,6 +187,14 @@ fn check(
         }
     }
     let position = check_position("lat_deg", body.lat_deg, "lon_deg", body.lon_deg)?;
+    if let Some(p) = body.battery_percent {
+        if !(p.is_finite() && (0.0..=100.0).contains(&p)) {
+            return Err(Problem::invalid(
+                "battery_percent",
+                format!("{p} % is outside 0..100"),
+            ));
+        }
+    }
     let energy_used_j = match (body.energy_used_wh, body.battery_percent) {
         (Some(wh), _) => {
             if !(wh.is_finite() && wh >= 0.0 && wh * 3600.0 <= capacity_j) {
@@ -200,15 +208,7 @@ fn check(
             }
             wh * 3600.0
         }
-        (None, Some(p)) => {
-            if !(p.is_finite() && (0.0..=100.0).contains(&p)) {
-                return Err(Problem::invalid(
-                    "battery_percent",
-                    format!("{p} % is outside 0..100"),
-                ));
-            }
-            capacity_j * (1.0 - p / 100.0)
-        }
+        (None, Some(p)) => capacity_j * (1.0 - p / 100.0),
         (None, None) => {
             return Err(Problem::invalid(
                 "battery_percent",
@@ -216,14 +216,6 @@ fn check(
             ));
         }
     };
-    if let Some(p) = body.battery_percent {
-        if !(p.is_finite() && (0.0..=100.0).contains(&p)) {
-            return Err(Problem::invalid(
-                "battery_percent",
-                format!("{p} % is outside 0..100"),
-            ));
-        }
-    }
     if let Some(v) = body.voltage_v {
         if !(0.0..1000.0).contains(&v) {
             return Err(Problem::invalid(
@@ -415,7 +407,7 @@ pub async fn post(
             ))
         })?;
     tracing::Span::current().record("mission", mission.id.as_str());
-    let ctx = state.mission_context(mission.clone()).await?;
+    let mut ctx = state.mission_context(mission.clone()).await?;
     let checked = check(body, &ctx.resolved, crate::service::now_s())?;
     let fix = checked.fix;
     let key = report_key(fix.time_s, fix.position, fix.dive);
@@ -442,7 +434,15 @@ pub async fn post(
             )));
         }
         let revision = mission.revision;
-        let ctx = state.mission_context(mission).await?;
+        // The plan is parsed and resolved again only when an amendment or an assignment
+        // changed it since.
+        if mission.plan_version != ctx.mission.plan_version
+            || mission.glider_id != ctx.mission.glider_id
+        {
+            ctx = state.mission_context(mission).await?;
+        } else {
+            ctx.mission = mission;
+        }
         let history = state.store.surfacings(&ctx.mission.id).await?;
         let latest = state.latest_forecast(&ctx.mission.id).await?;
         let model = latest
