@@ -335,6 +335,88 @@ paths:
                 $ref: '#/components/schemas/Problem'
       security:
       - bearer: []
+  /v1/gliders/{id}/telemetry:
+    post:
+      tags:
+      - surfacings
+      operationId: post
+      parameters:
+      - name: id
+        in: path
+        description: Glider id or name
+        required: true
+        schema:
+          type: string
+      - name: file
+        in: path
+        description: |-
+          The file's name as the glider wrote it, e.g. `sea035.12.gli.sub.38` or
+          `sea046.45.pld1.raw.10.gz`: it says the cycle and the kind.
+        required: true
+        schema:
+          type: string
+      requestBody:
+        description: The file's bytes as the glider sent them (text or gzip)
+        content:
+          application/octet-stream:
+            schema:
+              type: array
+              items:
+                type: integer
+                format: int32
+                minimum: 0
+        required: true
+      responses:
+        '200':
+          description: 'The same file again: the answer it got the first time'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/TelemetryAnswer'
+        '201':
+          description: Stored; what it taught the model and the forecast
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/TelemetryAnswer'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: A token of another glider
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such glider
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The glider flies no mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Not a file of this glider's kind, or broken (the problem names the line and column)
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
   /v1/jobs:
     get:
       tags:
@@ -1350,6 +1432,44 @@ components:
           type: string
           description: Glider id or name.
       additionalProperties: false
+    BuoyancyFit:
+      type: object
+      description: The terms the forecast flies with, with their spread and support.
+      required:
+      - terms
+      - trim_sigma_cc
+      - ascent_trim_offset_sigma_cc
+      - density_sigma_cc_per_kg_m3
+      - depth_sigma_cc_per_m
+      - windows
+      - dives
+      - windows_with_ctd
+      properties:
+        ascent_trim_offset_sigma_cc:
+          type: number
+          format: double
+        density_sigma_cc_per_kg_m3:
+          type: number
+          format: double
+        depth_sigma_cc_per_m:
+          type: number
+          format: double
+        dives:
+          type: integer
+          format: int32
+          minimum: 0
+        terms:
+          type: object
+        trim_sigma_cc:
+          type: number
+          format: double
+        windows:
+          type: integer
+          minimum: 0
+        windows_with_ctd:
+          type: integer
+          description: Windows with a CTD density of their own.
+          minimum: 0
     CreatedToken:
       type: object
       required:
@@ -1384,6 +1504,47 @@ components:
           type: number
           format: double
       additionalProperties: false
+    CurrentModelView:
+      type: object
+      description: The current the model uses, and why.
+      required:
+      - steering
+      - mean_correction
+      - mean_sigma_mps
+      - tide_next_cycle
+      - tides
+      - cycles
+      - span_h
+      - reason
+      properties:
+        cycles:
+          type: integer
+          description: Cycles the fit used, and the time they span.
+          minimum: 0
+        mean_correction:
+          type: object
+          description: What the forecast of the rest of the mission adds to the field everywhere.
+        mean_sigma_mps:
+          type: number
+          format: double
+          description: One standard deviation of each component of the mean correction, m/s.
+        reason:
+          type: string
+        span_h:
+          type: number
+          format: double
+        steering:
+          type: object
+          description: |-
+            The mean current expected over the next cycle at the glider (the field, its mean
+            correction and the predicted tide): what the heading compensates.
+        tide_next_cycle:
+          type: object
+          description: The tide predicted over the next cycle (in `steering`, not in the rest of the forecast).
+        tides:
+          type: array
+          items:
+            $ref: '#/components/schemas/TidalFit'
     CurrentView:
       type: object
       description: A current vector with its speed and direction, for people.
@@ -1478,24 +1639,33 @@ components:
       description: The end of the mission as forecast.
     EnergyCalibrationView:
       type: object
-      description: 'The consumption correction: observed over predicted energy.'
+      description: |-
+        The consumption correction: the glider's consumption against the model's, estimated from
+        its battery readings (a Bayesian estimate from the configured factor 1).
       required:
       - factor
       - cycles
+      - readings
       properties:
         cycles:
           type: integer
           format: int32
+          description: Cycles whose predicted consumption the readings were compared with.
           minimum: 0
         factor:
           type: number
           format: double
+        readings:
+          type: integer
+          format: int32
+          description: Battery readings taken in.
+          minimum: 0
         sigma:
           type:
           - number
           - 'null'
           format: double
-          description: Standard error of the factor (after two cycles).
+          description: One standard deviation of the factor.
     FixQuality:
       type: object
       properties:
@@ -1546,6 +1716,47 @@ components:
           description: The fix the forecast starts from.
         vehicle_model:
           type: string
+    ForecastStart:
+      type: object
+      description: Where and when the forecast starts.
+      required:
+      - time_s
+      - lat_deg
+      - lon_deg
+      - dive
+      - estimated
+      - source
+      - battery_percent
+      - battery_sigma_percent
+      properties:
+        battery_percent:
+          type: number
+          format: double
+          description: The battery there, as the model estimates it (readings and consumption together).
+        battery_sigma_percent:
+          type: number
+          format: double
+        dive:
+          type: integer
+          format: int32
+          description: Dives completed.
+          minimum: 0
+        estimated:
+          type: boolean
+          description: '`false`: a GPS fix; `true`: dead-reckoned from the last fix over a logged dive.'
+        lat_deg:
+          type: number
+          format: double
+        lon_deg:
+          type: number
+          format: double
+        source:
+          type: string
+          description: In words.
+        time_s:
+          type: number
+          format: double
+          description: Arrival at the surface, seconds since the Unix epoch.
     ForecastSummary:
       type: object
       required:
@@ -1589,27 +1800,40 @@ components:
       - mission_id
       - created_at
       - trigger
+      - start
+      - current_model
       - field_correction
       - energy_calibration
+      - surface_time_s
       - waypoints
       - end
       - warnings
       - inputs
       properties:
+        buoyancy:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/BuoyancyFit'
+            description: The trim and buoyancy terms learned from the glider's logged dives, when there are any.
         created_at:
           type: string
         current_estimate:
           oneOf:
           - type: 'null'
           - $ref: '#/components/schemas/CurrentView'
-            description: The current used for steering (smoothed over the last cycles).
+            description: |-
+              The current the heading compensates over the next cycle (field, mean correction and
+              predicted tide).
+        current_model:
+          $ref: '#/components/schemas/CurrentModelView'
+          description: 'Which current the model uses, and why: the mean correction of the field and the tides.'
         end:
           $ref: '#/components/schemas/EndView'
         energy_calibration:
           $ref: '#/components/schemas/EnergyCalibrationView'
         field_correction:
           $ref: '#/components/schemas/CurrentView'
-          description: What the internal model adds to the current field.
+          description: What the internal model adds to the current field for the rest of the mission.
         id:
           type: string
         inputs:
@@ -1620,11 +1844,25 @@ components:
           - $ref: '#/components/schemas/LastCycleView'
         mission_id:
           type: string
+        next_dive:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/PredictedDive'
+            description: The next dive as the model expects the glider to fly it.
+        start:
+          $ref: '#/components/schemas/ForecastStart'
+          description: |-
+            Where the forecast starts: the fix, or (from a telemetry file) the end of the dive
+            logged after it, dead-reckoned.
         steering:
           oneOf:
           - type: 'null'
           - $ref: '#/components/schemas/Steering'
             description: Bearing, heading to steer and the compensation alone; absent once the plan is done.
+        surface_time_s:
+          type: number
+          format: double
+          description: Time at the surface the forecast flies with, s (the logs' median once they show it).
         surfacing_id:
           type:
           - string
@@ -1737,6 +1975,11 @@ components:
           - string
           - 'null'
           description: '`glider_dead_reckoning`, `model_dead_reckoning` or `glider_estimate`.'
+        dead_reckoning_rejected:
+          type:
+          - string
+          - 'null'
+          description: Why the glider's dead-reckoned position was set aside (the model dead-reckoned itself).
         energy_predicted_wh:
           type:
           - number
@@ -1752,6 +1995,20 @@ components:
         waypoints_passed:
           type: integer
           minimum: 0
+    LaunchPosition:
+      type: object
+      description: A position in degrees.
+      required:
+      - lat_deg
+      - lon_deg
+      properties:
+        lat_deg:
+          type: number
+          format: double
+        lon_deg:
+          type: number
+          format: double
+      additionalProperties: false
     MissionEnd:
       type: object
       description: The end of the mission as forecast.
@@ -1822,6 +2079,13 @@ components:
           type: string
         name:
           type: string
+        notes:
+          type: array
+          items:
+            type: string
+          description: |-
+            What reading the plan had to say (a `.msn`'s settings that are not applied, the values
+            taken from `msn_options`); only in the answer that creates the mission.
         plan:
           type: object
           description: The current plan.
@@ -1833,6 +2097,43 @@ components:
           description: '`planned`, `active`, `paused` or `ended`.'
         updated_at:
           type: string
+    MsnPlanOptions:
+      type: object
+      description: |-
+        What a SeaExplorer `.msn` does not hold. The payload is the altimeter and radio only; a
+        mission can add sensors later with an `add_payload_profile` and `set_profiles` amendment.
+      properties:
+        battery_pack:
+          type:
+          - string
+          - 'null'
+          description: |-
+            Battery pack of the vehicle configuration (default: the glider's, else the first of the
+            configuration). A glider with a pack of its own flies that one, as with every plan.
+        start:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/LaunchPosition'
+            description: 'Launch position (required: a `.msn` has none).'
+        start_time:
+          type:
+          - string
+          - 'null'
+          format: date-time
+          description: 'Launch time, RFC 3339 (default: now).'
+        surface_time_s:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Time at the surface after each dive, s (default 600).
+        validation_distance_m:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Validation distance of every waypoint, m (default 500).
+      additionalProperties: false
     NewDataset:
       type: object
       required:
@@ -1919,6 +2220,13 @@ components:
           - string
           - 'null'
           description: Glider (id or name) to fly it.
+        msn_options:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/MsnPlanOptions'
+            description: |-
+              With `plan_msn` only: its launch position (required), time, pack, validation distance and
+              surface time.
         name:
           type:
           - string
@@ -1927,6 +2235,14 @@ components:
         plan:
           type: object
           description: The plan as a JSON object in the CLI's plan schema (see `examples/`).
+        plan_msn:
+          type:
+          - string
+          - 'null'
+          description: |-
+            Or a SeaExplorer mission file (`.msn`) as text, with `msn_options` for what such a file
+            does not hold. The mission stores the plan converted from it (the CLI's schema), whose
+            segments fly from the launch position (`from = "start"`).
         plan_toml:
           type:
           - string
@@ -2004,6 +2320,39 @@ components:
           type: number
           format: double
       additionalProperties: false
+    PredictedDive:
+      type: object
+      description: The next dive as the model expects the glider to fly it (from where the forecast starts).
+      required:
+      - underwater_s
+      - descent_s
+      - ascent_s
+      - max_depth_m
+      properties:
+        ascent_mps:
+          type:
+          - number
+          - 'null'
+          format: double
+        ascent_s:
+          type: number
+          format: double
+        descent_mps:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Mean vertical speed of the steady descent and ascent, m/s.
+        descent_s:
+          type: number
+          format: double
+        max_depth_m:
+          type: number
+          format: double
+        underwater_s:
+          type: number
+          format: double
+          description: From the first inflection to the surface, s.
     Problem:
       type: object
       description: An error answer.
@@ -2093,7 +2442,13 @@ components:
           - number
           - 'null'
           format: double
-          description: Battery left, percent (give this, `energy_used_wh`, or both).
+          description: Battery left, percent (give this, `energy_used_wh` or `voltage_v`).
+        battery_percent_step:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: The battery gauge's step, percent (0.5, 1, ...); without it, read from the value.
         current:
           oneOf:
           - type: 'null'
@@ -2109,14 +2464,18 @@ components:
           format: int32
           description: Dives completed.
           minimum: 0
+        energy_sigma_wh:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: The energy counter's uncertainty, Wh (default 0.1 % of the pack).
         energy_used_wh:
           type:
           - number
           - 'null'
           format: double
-          description: |-
-            Energy used from the full pack, Wh (when both are given this wins over
-            `battery_percent`).
+          description: Energy used from the full pack, Wh (wins over `battery_percent` and `voltage_v`).
         fix_quality:
           oneOf:
           - type: 'null'
@@ -2147,6 +2506,9 @@ components:
           - number
           - 'null'
           format: double
+          description: |-
+            Battery voltage in a quiet phase (steady glide or at the surface, not while pumping),
+            read through the pack's voltage curve when nothing better is given.
       additionalProperties: false
     SurfacingView:
       type: object
@@ -2216,6 +2578,76 @@ components:
           format: double
         name:
           type: string
+    TelemetryAnswer:
+      type: object
+      description: The answer to a telemetry file.
+      required:
+      - file
+      - forecast
+      properties:
+        file:
+          $ref: '#/components/schemas/TelemetryFileView'
+        forecast:
+          $ref: '#/components/schemas/ForecastView'
+        surfacing:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/SurfacingView'
+            description: The surfacing the file carried (a navigation file with a GPS fix).
+    TelemetryFileView:
+      type: object
+      description: A stored telemetry file.
+      required:
+      - id
+      - name
+      - kind
+      - cycle
+      - sha256
+      - size_bytes
+      - received_at
+      - summary
+      properties:
+        cycle:
+          type: integer
+          format: int64
+        id:
+          type: string
+        kind:
+          type: string
+          description: '`navigation` or `payload`.'
+        name:
+          type: string
+        received_at:
+          type: string
+        sha256:
+          type: string
+        size_bytes:
+          type: integer
+          format: int64
+        summary:
+          type: object
+          description: What was read from it.
+    TidalFit:
+      type: object
+      description: A tidal constituent as fitted.
+      required:
+      - name
+      - period_h
+      - east_amplitude_mps
+      - north_amplitude_mps
+      properties:
+        east_amplitude_mps:
+          type: number
+          format: double
+          description: Amplitude of the eastward and northward tidal current, m/s.
+        name:
+          type: string
+        north_amplitude_mps:
+          type: number
+          format: double
+        period_h:
+          type: number
+          format: double
     TokenView:
       type: object
       required:
@@ -2250,8 +2682,8 @@ components:
         code:
           type: string
           description: |-
-            `battery_low`, `battery_empty`, `waypoint_unreachable`, `seabed_shallower_than_profile`,
-            `mission_too_long`, `grounded` or `fix_rejected`.
+            `battery_low`, `battery_empty`, `waypoint_unreachable`, `strong_current`,
+            `seabed_shallower_than_profile`, `mission_too_long`, `grounded` or `fix_rejected`.
         message:
           type: string
     WaypointForecast:

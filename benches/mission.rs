@@ -8,7 +8,7 @@ use glidepath::env::{CurrentField, Environment};
 use glidepath::geo::GeoPoint;
 use glidepath::mission::{MissionState, run_mission};
 use glidepath::scenarios;
-use glidepath::supervision::{Fix, ForecastInputs, ModelState, forecast};
+use glidepath::supervision::{EnergyReading, Fix, ForecastInputs, ModelState, forecast};
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 use glidepath::vehicle::{GlideDirection, Vehicle, VerticalTarget};
 
@@ -164,7 +164,11 @@ fn benches(c: &mut Criterion) {
         &Fix {
             time_s: p[0],
             position: GeoPoint::new(p[1] + 0.002, p[2] + 0.003),
-            energy_used_j: long_plan.battery_energy_j * (1.0 - p[3] / 100.0) * 1.1,
+            battery: Some(EnergyReading::from_percent(
+                p[3] - 1.0,
+                None,
+                long_plan.battery_energy_j,
+            )),
             dive: 1,
             ..Fix::launch(&long_plan)
         },

@@ -10,7 +10,8 @@
 use crate::env::{Current, Environment};
 use crate::geo::{GeoPoint, LocalFrame, PositionUpdate, heading_difference_deg, wrap_bearing_deg};
 use crate::vehicle::{
-    Activity, FlightSolution, NavigationPower, Phase, TransitionDurations, Vehicle,
+    Activity, BuoyancyTerms, FlightSolution, GlideDirection, GlideLaw, NavigationPower, Phase,
+    TransitionDurations, Vehicle, VerticalTarget,
 };
 use serde::{Deserialize, Serialize};
 
@@ -49,8 +50,17 @@ impl TimeStep {
 /// Everything one cycle of a flight profile needs, solved once per segment.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CyclePlan {
+    /// The steady glides at the surface in water of the reference density.
     pub descent: FlightSolution,
     pub ascent: FlightSolution,
+    /// What the profile holds: a vertical speed (the glides keep it at every depth) or a
+    /// ballast (the glides follow the net buoyancy as the water grows denser).
+    pub descent_target: VerticalTarget,
+    pub ascent_target: VerticalTarget,
+    /// The glider's buoyancy beyond its ballast, and how its glides follow net buoyancy.
+    pub buoyancy: BuoyancyTerms,
+    pub descent_law: GlideLaw,
+    pub ascent_law: GlideLaw,
     pub transitions: TransitionDurations,
     /// Top turn-around depth between yos of a multi-yo dive, m.
     pub z_top_m: f64,
@@ -174,6 +184,72 @@ impl StepSink for Vec<StepRecord> {
     }
 }
 
+/// Times each phase of the first dive it sees, and how deep the dive goes: the shape of a
+/// dive without keeping its steps.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DiveTimer {
+    /// Seconds spent in each phase, indexed like [`Phase::ALL`].
+    pub phase_s: [f64; 6],
+    /// Depth covered in the steady descent and ascent, m.
+    pub descent_m: f64,
+    pub ascent_m: f64,
+    pub max_depth_m: f64,
+    /// Time and depth of the last step seen, and its dive.
+    #[serde(skip)]
+    last: (f64, f64, Option<u32>),
+}
+
+impl DiveTimer {
+    /// A timer for the dive that starts (at the surface) at `start_s`.
+    pub fn starting_at(start_s: f64) -> Self {
+        Self {
+            phase_s: [0.0; 6],
+            descent_m: 0.0,
+            ascent_m: 0.0,
+            max_depth_m: 0.0,
+            last: (start_s, 0.0, None),
+        }
+    }
+
+    pub fn phase_s(&self, phase: Phase) -> f64 {
+        self.phase_s[phase_index(phase)]
+    }
+
+    /// Mean vertical speed of the steady descent, m/s.
+    pub fn descent_mps(&self) -> Option<f64> {
+        let t = self.phase_s(Phase::Descent);
+        (t > 0.0).then(|| self.descent_m / t)
+    }
+
+    /// Mean vertical speed of the steady ascent, m/s.
+    pub fn ascent_mps(&self) -> Option<f64> {
+        let t = self.phase_s(Phase::Ascent);
+        (t > 0.0).then(|| self.ascent_m / t)
+    }
+
+    /// From the first inflection to the surface (116 excluded), s.
+    pub fn underwater_s(&self) -> f64 {
+        self.phase_s.iter().sum::<f64>() - self.phase_s(Phase::Surface)
+    }
+}
+
+impl StepSink for DiveTimer {
+    fn record(&mut self, step: &StepRecord) {
+        let (t0, z0, dive) = self.last;
+        if dive.is_some_and(|d| d != step.dive) {
+            return;
+        }
+        self.phase_s[phase_index(step.phase)] += step.time_s - t0;
+        match step.phase {
+            Phase::Descent => self.descent_m += (step.depth_m - z0).max(0.0),
+            Phase::Ascent => self.ascent_m += (z0 - step.depth_m).max(0.0),
+            _ => {}
+        }
+        self.max_depth_m = self.max_depth_m.max(step.depth_m);
+        self.last = (step.time_s, step.depth_m, Some(step.dive));
+    }
+}
+
 /// What the mission asks of one cycle.
 #[derive(Debug, Clone, Copy)]
 pub struct CycleCommand {
@@ -221,12 +297,31 @@ pub struct CycleOutcome {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum LegKind {
-    /// Holds depth for a time (110, 118, 116), moving oil during the first `pump_s`.
+    /// Lasts a time (110, 118, 115, 116), moving oil during the first `pump_s`.
     Timed { duration_s: f64, pump_s: f64 },
     /// Glides until a depth (100 to the bottom turn-around, 117 up to z_top or z_surface).
     ToDepth { depth_m: f64 },
-    /// 115: rises to the surface while the pump runs for `pump_s`; ends when both are done.
-    Surfacing { pump_s: f64 },
+}
+
+/// How a leg's speeds are found at each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum LegMotion {
+    /// The leg's own speeds throughout (a vertical-speed profile, or the surface).
+    Fixed,
+    /// A steady glide at a ballast: the speeds follow the net buoyancy at each depth.
+    AtBallast { ballast_cc: f64, law: GlideLaw },
+    /// An inflection: the ballast moves from one setting to another while the oil is pumped
+    /// (with the trim of the direction it leaves to that of the one it turns to); the glider
+    /// sinks while it is heavy and rises while it is light, at the speed of the glide that net
+    /// buoyancy gives, and makes no headway while its pitch changes. Net buoyancies at the
+    /// surface (ballast plus trim), cc.
+    Ramp {
+        from_cc: f64,
+        to_cc: f64,
+        pump_s: f64,
+    },
+    /// 115: from the surfacing depth to the surface over the phase, gliding while it pumps.
+    Rise,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -238,6 +333,190 @@ struct Leg {
     /// Vertical speed, m/s, positive down.
     vertical_mps: f64,
     pumping: bool,
+    motion: LegMotion,
+}
+
+/// Longest step in depth of a glide at a ballast, m: its speed changes with the water's density,
+/// by half over the first 200 m of a stratified ocean.
+const MAX_BUOYANT_STEP_DEPTH_M: f64 = 20.0;
+
+/// Net buoyancy never taken closer to neutral than this in a glide that must go on, cc: a
+/// glider trimmed nearly neutral still creeps rather than stopping the simulation.
+const MIN_GLIDE_NET_CC: f64 = 5.0;
+
+impl CyclePlan {
+    /// The steady speeds of a glide at a ballast, at a depth and density: (horizontal,
+    /// vertical signed positive down), m/s.
+    fn glide_at_ballast(
+        &self,
+        descending: bool,
+        ballast_cc: f64,
+        law: &GlideLaw,
+        depth_m: f64,
+        density: f64,
+    ) -> (f64, f64) {
+        let direction = if descending {
+            GlideDirection::Descent
+        } else {
+            GlideDirection::Ascent
+        };
+        let net = ballast_cc + self.buoyancy.offset_cc(direction, depth_m, density);
+        let magnitude = if descending { -net } else { net }.max(MIN_GLIDE_NET_CC);
+        let (u, w) = law.speeds_mps(magnitude);
+        (u, if descending { w } else { -w })
+    }
+
+    /// The vertical speed (positive down) of an inflection at a net buoyancy at the surface
+    /// (ballast plus trim): sinking while the net buoyancy is negative, rising while positive.
+    fn inflection_vertical_mps(&self, surface_net_cc: f64, depth_m: f64, density: f64) -> f64 {
+        let net = surface_net_cc + self.buoyancy.depth_offset_cc(depth_m, density);
+        if net < 0.0 {
+            self.descent_law.speeds_mps(-net).1
+        } else {
+            -self.ascent_law.speeds_mps(net).1
+        }
+    }
+
+    /// The mean vertical speed (positive down) over `[t0, t1]` s into an inflection whose
+    /// net buoyancy at the surface (ballast plus trim) moves linearly from `from_cc` to
+    /// `to_cc` in `pump_s`, then holds: the integral
+    /// of `w = k √|net|` along the ramp, exactly (the water's density and the depth offset are
+    /// held over the step). At the surface a buoyant glider floats instead of rising.
+    fn inflection_mean_vertical_mps(
+        &self,
+        from_cc: f64,
+        to_cc: f64,
+        pump_s: f64,
+        (t0, t1): (f64, f64),
+        depth_m: f64,
+        density: f64,
+    ) -> f64 {
+        let dt = t1 - t0;
+        if dt <= 0.0 {
+            return 0.0;
+        }
+        let offset = self.buoyancy.depth_offset_cc(depth_m, density);
+        let floating = depth_m <= 0.0;
+        let k_down = (self.descent_law.speed2_per_cc).sqrt() * self.descent_law.sin_glide;
+        let k_up = (self.ascent_law.speed2_per_cc).sqrt() * self.ascent_law.sin_glide;
+        // w(net) and its antiderivative in net.
+        let w = |net: f64| {
+            if net < 0.0 {
+                k_down * (-net).sqrt()
+            } else if floating {
+                0.0
+            } else {
+                -k_up * net.sqrt()
+            }
+        };
+        let g = |net: f64| {
+            if net < 0.0 {
+                -2.0 / 3.0 * k_down * (-net).powf(1.5)
+            } else if floating {
+                0.0
+            } else {
+                -2.0 / 3.0 * k_up * net.powf(1.5)
+            }
+        };
+        let ballast_at = |t: f64| {
+            if pump_s > 0.0 {
+                from_cc + (to_cc - from_cc) * (t / pump_s).clamp(0.0, 1.0)
+            } else {
+                to_cc
+            }
+        };
+        let rate = if pump_s > 0.0 {
+            (to_cc - from_cc) / pump_s
+        } else {
+            0.0
+        };
+        // The pumping part of the step, then the part after it at the final ballast.
+        let (p0, p1) = (t0.min(pump_s.max(0.0)), t1.min(pump_s.max(0.0)));
+        let mut dz = 0.0;
+        if p1 > p0 {
+            let (n0, n1) = (ballast_at(p0) + offset, ballast_at(p1) + offset);
+            dz += if rate.abs() > 1e-12 {
+                (g(n1) - g(n0)) / rate
+            } else {
+                w(n0) * (p1 - p0)
+            };
+        }
+        let held = t1 - t0.max(p1);
+        if held > 0.0 {
+            dz += w(to_cc + offset) * held;
+        }
+        dz / dt
+    }
+
+    /// This profile with another surface ballast: the first inflection and 115 move the oil
+    /// from or to it, so their pumping lasts in proportion to the swing.
+    pub fn with_surface_ballast(&self, surface_ballast_cc: f64) -> CyclePlan {
+        let t = &self.transitions;
+        let scale = |pump_s: f64, old_swing: f64, new_swing: f64| {
+            if old_swing > 0.0 {
+                pump_s * new_swing.max(0.0) / old_swing
+            } else {
+                pump_s
+            }
+        };
+        let old = t.surface_ballast_cc;
+        let down = scale(
+            t.inflect_down_at_surface_pump_s,
+            old - self.descent.ballast_cc,
+            surface_ballast_cc - self.descent.ballast_cc,
+        );
+        let up = scale(
+            t.surfacing_pump_s,
+            old - self.ascent.ballast_cc,
+            surface_ballast_cc - self.ascent.ballast_cc,
+        );
+        let transitions = TransitionDurations {
+            inflect_down_at_surface_s: t.inflect_down_at_surface_s
+                - t.inflect_down_at_surface_pump_s
+                + down,
+            inflect_down_at_surface_pump_s: down,
+            surfacing_s: t.surfacing_s - t.surfacing_pump_s + up,
+            surfacing_pump_s: up,
+            surface_ballast_cc,
+            ..*t
+        };
+        CyclePlan {
+            transitions,
+            ..*self
+        }
+    }
+
+    /// This profile flown by a glider with other buoyancy terms (a trim learned at sea): the
+    /// glides at a ballast change speed, the glides at a vertical speed need another ballast.
+    pub fn with_buoyancy(&self, vehicle: &dyn Vehicle, terms: BuoyancyTerms) -> CyclePlan {
+        let surface = |s: &FlightSolution, target: VerticalTarget, law: &GlideLaw| {
+            let mut s = *s;
+            match target {
+                VerticalTarget::Ballast { cc } => {
+                    let sign = -s.direction.depth_sign();
+                    let net = ((cc + terms.trim_for(s.direction)) * sign).max(MIN_GLIDE_NET_CC);
+                    let (u, w) = law.speeds_mps(net);
+                    s.horizontal_speed_mps = u;
+                    s.vertical_speed_mps = w;
+                    s.speed_mps = u.hypot(w);
+                }
+                VerticalTarget::VerticalSpeed { .. } => {
+                    s.ballast_cc +=
+                        self.buoyancy.trim_for(s.direction) - terms.trim_for(s.direction);
+                }
+            }
+            s
+        };
+        let descent = surface(&self.descent, self.descent_target, &self.descent_law);
+        let ascent = surface(&self.ascent, self.ascent_target, &self.ascent_law);
+        CyclePlan {
+            descent,
+            ascent,
+            buoyancy: terms,
+            transitions: vehicle.transitions(&descent, &ascent),
+            ..*self
+        }
+    }
 }
 
 fn legs(plan: &CyclePlan) -> Vec<Leg> {
@@ -245,14 +524,30 @@ fn legs(plan: &CyclePlan) -> Vec<Leg> {
     let (down, up) = (&plan.descent, &plan.ascent);
     let sr = plan.yos_per_surfacing.max(1);
     let mut legs = Vec::with_capacity(4 * sr as usize + 2);
+    // Net buoyancies at the surface: the ballast with the trim of the glide it belongs to (the
+    // surface setting belongs to the ascent it ends).
+    let trim_down = plan.buoyancy.trim_for(GlideDirection::Descent);
+    let trim_up = plan.buoyancy.trim_for(GlideDirection::Ascent);
+    let glide = |target: VerticalTarget, law: GlideLaw| match target {
+        VerticalTarget::Ballast { cc } => LegMotion::AtBallast {
+            ballast_cc: cc,
+            law,
+        },
+        VerticalTarget::VerticalSpeed { .. } => LegMotion::Fixed,
+    };
     for yo in 0..sr {
-        let (duration_s, pump_s) = if yo == 0 {
+        let (duration_s, pump_s, from_cc) = if yo == 0 {
             (
                 t.inflect_down_at_surface_s,
                 t.inflect_down_at_surface_pump_s,
+                t.surface_ballast_cc,
             )
         } else {
-            (t.inflect_down_at_top_s, t.inflect_down_at_top_pump_s)
+            (
+                t.inflect_down_at_top_s,
+                t.inflect_down_at_top_pump_s,
+                up.ballast_cc,
+            )
         };
         legs.push(Leg {
             phase: Phase::InflectDown,
@@ -260,6 +555,11 @@ fn legs(plan: &CyclePlan) -> Vec<Leg> {
             horizontal_mps: 0.0,
             vertical_mps: 0.0,
             pumping: true,
+            motion: LegMotion::Ramp {
+                from_cc: from_cc + trim_up,
+                to_cc: down.ballast_cc + trim_down,
+                pump_s,
+            },
         });
         legs.push(Leg {
             phase: Phase::Descent,
@@ -269,6 +569,7 @@ fn legs(plan: &CyclePlan) -> Vec<Leg> {
             horizontal_mps: down.horizontal_speed_mps,
             vertical_mps: down.vertical_speed_mps,
             pumping: false,
+            motion: glide(plan.descent_target, plan.descent_law),
         });
         legs.push(Leg {
             phase: Phase::InflectUp,
@@ -279,6 +580,11 @@ fn legs(plan: &CyclePlan) -> Vec<Leg> {
             horizontal_mps: 0.0,
             vertical_mps: 0.0,
             pumping: true,
+            motion: LegMotion::Ramp {
+                from_cc: down.ballast_cc + trim_down,
+                to_cc: up.ballast_cc + trim_up,
+                pump_s: t.inflect_up_pump_s,
+            },
         });
         let top = if yo + 1 == sr {
             plan.z_surface_m
@@ -291,16 +597,19 @@ fn legs(plan: &CyclePlan) -> Vec<Leg> {
             horizontal_mps: up.horizontal_speed_mps,
             vertical_mps: -up.vertical_speed_mps,
             pumping: false,
+            motion: glide(plan.ascent_target, plan.ascent_law),
         });
     }
     legs.push(Leg {
         phase: Phase::Surfacing,
-        kind: LegKind::Surfacing {
+        kind: LegKind::Timed {
+            duration_s: t.surfacing_s.max(t.surfacing_pump_s),
             pump_s: t.surfacing_pump_s,
         },
         horizontal_mps: up.horizontal_speed_mps,
         vertical_mps: -up.vertical_speed_mps,
         pumping: true,
+        motion: LegMotion::Rise,
     });
     legs.push(Leg {
         phase: Phase::Surface,
@@ -311,6 +620,7 @@ fn legs(plan: &CyclePlan) -> Vec<Leg> {
         horizontal_mps: 0.0,
         vertical_mps: 0.0,
         pumping: false,
+        motion: LegMotion::Fixed,
     });
     legs
 }
@@ -399,6 +709,65 @@ pub fn simulate_cycle(
         let mut time_in_leg_s = 0.0;
         // Set when the altimeter ends the descent above a rising seabed.
         let mut bottom_reached = false;
+        // 115 rises from wherever the ascent handed over to the surface over the phase.
+        let rise_mps = match leg.kind {
+            LegKind::Timed { duration_s, .. } if duration_s > 0.0 => depth_m / duration_s,
+            _ => 0.0,
+        };
+        let descending = leg.phase == Phase::Descent;
+        let motion = |depth: f64, in_leg_s: f64, time_s: f64, position: GeoPoint| -> (f64, f64) {
+            match leg.motion {
+                LegMotion::Fixed => (leg.horizontal_mps, leg.vertical_mps),
+                LegMotion::AtBallast { ballast_cc, law } => {
+                    let rho = env.density.density_kg_m3(time_s, depth, position);
+                    let model = plan.glide_at_ballast(descending, ballast_cc, &law, depth, rho);
+                    let direction = if descending {
+                        GlideDirection::Descent
+                    } else {
+                        GlideDirection::Ascent
+                    };
+                    match vehicle.logged_glide(direction, depth) {
+                        // As the glider flew it here, scaled by the model from the ballast it
+                        // flew at to this one.
+                        Some(g) => {
+                            let at_logged =
+                                plan.glide_at_ballast(descending, g.ballast_cc, &law, depth, rho);
+                            let ratio =
+                                |a: f64, b: f64| if b.abs() > 0.0 { (a / b).abs() } else { 1.0 };
+                            (
+                                g.horizontal_mps * ratio(model.0, at_logged.0),
+                                g.vertical_mps * ratio(model.1, at_logged.1) * model.1.signum(),
+                            )
+                        }
+                        None => model,
+                    }
+                }
+                LegMotion::Ramp {
+                    from_cc,
+                    to_cc,
+                    pump_s,
+                } => {
+                    let f = if pump_s > 0.0 {
+                        (in_leg_s / pump_s).clamp(0.0, 1.0)
+                    } else {
+                        1.0
+                    };
+                    let rho = env.density.density_kg_m3(time_s, depth, position);
+                    let w =
+                        plan.inflection_vertical_mps(from_cc + (to_cc - from_cc) * f, depth, rho);
+                    // Floating at the surface, it cannot rise further.
+                    (0.0, if depth <= 0.0 { w.max(0.0) } else { w })
+                }
+                LegMotion::Rise => {
+                    let pumping = match leg.kind {
+                        LegKind::Timed { pump_s, .. } => in_leg_s < pump_s - MIN_STEP_S,
+                        LegKind::ToDepth { .. } => false,
+                    };
+                    let u = if pumping { leg.horizontal_mps } else { 0.0 };
+                    (u, if depth > 0.0 { -rise_mps } else { 0.0 })
+                }
+            }
+        };
         // The bottom turn-around: the shallower of z_bottom and the seabed less the altimeter's
         // safety distance. Evaluated where the descent is, since the glider moves meanwhile.
         loop {
@@ -435,6 +804,8 @@ pub fn simulate_cycle(
                 truncated = true;
                 break 'legs;
             }
+            // The leg's speeds where the glider is now: (horizontal, vertical positive down).
+            let (u_now, w_now) = motion(depth_m, time_in_leg_s, state.time_s, state.position);
             // Time left in this leg before its boundary.
             let remaining_s = match leg.kind {
                 LegKind::Timed { duration_s, pump_s } => {
@@ -449,25 +820,10 @@ pub fn simulate_cycle(
                 }
                 LegKind::ToDepth { .. } => {
                     let dz = target_depth_m - depth_m;
-                    if dz * leg.vertical_mps <= 0.0 || leg.vertical_mps == 0.0 {
+                    if dz * w_now <= 0.0 || w_now == 0.0 {
                         0.0
                     } else {
-                        dz / leg.vertical_mps
-                    }
-                }
-                LegKind::Surfacing { pump_s } => {
-                    let rise_s = if depth_m > 0.0 {
-                        depth_m / -leg.vertical_mps
-                    } else {
-                        0.0
-                    };
-                    let pump_left_s = (pump_s - time_in_leg_s).max(0.0);
-                    // Land on whichever ends first, then run on to the other.
-                    match (rise_s > MIN_STEP_S, pump_left_s > MIN_STEP_S) {
-                        (true, true) => rise_s.min(pump_left_s),
-                        (true, false) => rise_s,
-                        (false, true) => pump_left_s,
-                        (false, false) => 0.0,
+                        dz / w_now
                     }
                 }
             };
@@ -475,42 +831,91 @@ pub fn simulate_cycle(
                 break;
             }
             let heading_error = heading_difference_deg(state.heading_deg, desired);
-            let moving =
-                leg.horizontal_mps > 0.0 && !(leg.phase == Phase::Surfacing && depth_m <= 0.0);
-            let horizontal_mps = if moving { leg.horizontal_mps } else { 0.0 };
-            let turn_rate_deg_s = horizontal_mps * turn_rate_deg_per_m;
+            let moving = u_now > 0.0;
+            let turn_rate_deg_s = u_now * turn_rate_deg_per_m;
             let turning = moving && heading_error.abs() > 1e-9;
-            let mut dt = match step {
-                TimeStep::Fixed { step_s } => step_s.min(remaining_s),
-                TimeStep::Adaptive { max_step_s } => {
-                    let mut dt = max_step_s.min(remaining_s);
-                    if leg.vertical_mps != 0.0 {
-                        if let Some(level) = next_level_m(levels, depth_m, leg.vertical_mps > 0.0) {
-                            let to_level = (level - depth_m) / leg.vertical_mps;
-                            if to_level > MIN_STEP_S {
-                                dt = dt.min(to_level);
-                            }
-                        }
-                    }
-                    dt
-                }
+            let gliding = matches!(leg.kind, LegKind::ToDepth { .. });
+            // The step, and the depth it was cut to land on (a level, or the glide's end).
+            let cap_s = match step {
+                TimeStep::Fixed { step_s } => step_s,
+                TimeStep::Adaptive { max_step_s } => max_step_s,
             };
+            let (mut dt, mut bound) = if remaining_s <= cap_s {
+                (remaining_s, gliding.then_some(target_depth_m))
+            } else {
+                (cap_s, None)
+            };
+            if let (TimeStep::Adaptive { .. }, true) = (step, gliding && w_now != 0.0) {
+                if let Some(level) = next_level_m(levels, depth_m, w_now > 0.0) {
+                    let to_level = (level - depth_m) / w_now;
+                    if to_level > MIN_STEP_S && to_level < dt {
+                        dt = to_level;
+                        bound = Some(level);
+                    }
+                }
+            }
+            // A glide whose speed follows the water's density takes steps short enough in depth
+            // for the midpoint rule to follow it (the density changes fastest near the surface).
+            if let (LegMotion::AtBallast { .. }, true) = (leg.motion, w_now != 0.0) {
+                let dz_s = MAX_BUOYANT_STEP_DEPTH_M / w_now.abs();
+                if dz_s < dt {
+                    dt = dz_s;
+                    bound = None;
+                }
+            }
             // Both modes end a step where a turn ends: a step half turning and half straight
             // would move along neither heading.
             if turning && turn_rate_deg_s > 0.0 {
-                dt = dt.min((heading_error.abs() / turn_rate_deg_s).max(MIN_STEP_S));
+                let turn_s = (heading_error.abs() / turn_rate_deg_s).max(MIN_STEP_S);
+                if turn_s < dt {
+                    dt = turn_s;
+                    bound = None;
+                }
             }
             dt = dt.max(MIN_STEP_S);
             let pumping = match leg.kind {
-                LegKind::Surfacing { pump_s } | LegKind::Timed { pump_s, .. } => {
-                    leg.pumping && time_in_leg_s < pump_s - MIN_STEP_S
-                }
+                LegKind::Timed { pump_s, .. } => leg.pumping && time_in_leg_s < pump_s - MIN_STEP_S,
                 LegKind::ToDepth { .. } => false,
             };
-            let vertical_mps = if leg.phase == Phase::Surfacing && depth_m <= 0.0 {
-                0.0
-            } else {
-                leg.vertical_mps
+            let (horizontal_mps, vertical_mps) = match leg.motion {
+                LegMotion::Fixed | LegMotion::Rise => (u_now, w_now),
+                LegMotion::Ramp {
+                    from_cc,
+                    to_cc,
+                    pump_s,
+                } => {
+                    // The exact mean over the step of a glide following a linear ballast ramp.
+                    let rho = env
+                        .density
+                        .density_kg_m3(state.time_s, depth_m, state.position);
+                    let w = plan.inflection_mean_vertical_mps(
+                        from_cc,
+                        to_cc,
+                        pump_s,
+                        (time_in_leg_s, time_in_leg_s + dt),
+                        depth_m,
+                        rho,
+                    );
+                    (0.0, w)
+                }
+                LegMotion::AtBallast { .. } => {
+                    // The speeds at mid-step (a midpoint rule in depth), so that a glide whose
+                    // speed changes with depth lands where it should; a step cut to land on a
+                    // depth is sized again at that speed.
+                    let (u, w) = motion(
+                        (depth_m + 0.5 * w_now * dt).max(0.0),
+                        time_in_leg_s + 0.5 * dt,
+                        state.time_s + 0.5 * dt,
+                        state.position,
+                    );
+                    if let Some(b) = bound {
+                        let resized = (b - depth_m) / w;
+                        if resized.is_finite() && resized > MIN_STEP_S {
+                            dt = resized;
+                        }
+                    }
+                    (u, w)
+                }
             };
             let mid_depth_m = (depth_m + 0.5 * vertical_mps * dt).max(0.0);
 
@@ -537,10 +942,24 @@ pub fn simulate_cycle(
             state.distance_over_ground_m += dn.hypot(de);
             let depth_before_m = depth_m;
             depth_m = (depth_m + vertical_mps * dt).max(0.0);
-            if let LegKind::ToDepth { .. } = leg.kind {
-                if (depth_m - target_depth_m) * leg.vertical_mps >= 0.0 {
-                    depth_m = target_depth_m;
-                    grounded |= seabed_ahead;
+            if let Some(b) = bound {
+                // Landed on a level or the glide's end: no sliver of a step left to it.
+                depth_m = b;
+            }
+            match leg.kind {
+                LegKind::ToDepth { .. } => {
+                    if (depth_m - target_depth_m) * w_now >= 0.0 {
+                        depth_m = target_depth_m;
+                        grounded |= seabed_ahead;
+                    }
+                }
+                LegKind::Timed { .. } => {
+                    // An inflection that still sinks stops on the seabed, not through it.
+                    if vertical_mps > 0.0 {
+                        if let Some(seabed) = seabed_at(state.position) {
+                            depth_m = depth_m.min(seabed.max(depth_before_m));
+                        }
+                    }
                 }
             }
             // The altimeter pings all along: over a slope rising under the glider, the turn

@@ -6,8 +6,8 @@ use glidepath::env::analytic::{DeepOcean, UniformCurrent};
 use glidepath::env::{Current, Environment};
 use glidepath::mission::{MissionResult, MissionState, run_mission};
 use glidepath::scenarios;
-use glidepath::supervision::{Fix, ForecastInputs, ModelState, forecast};
-use glidepath::vehicle::calibrated::ConsumptionScaled;
+use glidepath::supervision::{EnergyReading, Fix, ForecastInputs, ModelState, forecast};
+use glidepath::vehicle::calibrated::AsObserved;
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 
 fn truth(factor: f64, current: Current) -> (glidepath::mission::ResolvedPlan, MissionResult) {
@@ -15,9 +15,10 @@ fn truth(factor: f64, current: Current) -> (glidepath::mission::ResolvedPlan, Mi
     let plan = scenarios::nice_calvi()
         .validate(&vehicle, "nice-calvi")
         .unwrap();
-    let scaled = ConsumptionScaled {
+    let scaled = AsObserved {
         inner: &vehicle,
         factor,
+        glides: None,
     };
     let field = UniformCurrent(current);
     let result = run_mission(
@@ -61,7 +62,11 @@ fn forecasts_converge_on_the_truth_after_a_few_surfacings() {
         let fix = Fix {
             time_s: s.time_s,
             position: s.position,
-            energy_used_j: capacity * (1.0 - s.energy_left_percent / 100.0),
+            battery: Some(EnergyReading::from_energy(
+                (capacity - capacity * s.energy_left_percent / 100.0) / 3600.0,
+                None,
+                capacity,
+            )),
             dive: s.dive,
             segment: None,
             dead_reckoned: None,

@@ -12,29 +12,63 @@ use glidepath::mission::{MissionState, StopReason, run_mission};
 use glidepath::vehicle::Phase;
 
 /// Horizontal distance and duration of one cycle of a resolved profile, from its phase speeds
-/// and durations alone (no simulation).
+/// and durations alone (no simulation). The inflections follow the ballast: while the oil
+/// moves linearly the net buoyancy `n(t)` does, and the glider sinks or rises at
+/// `w = w_glide √(|n| / |n_glide|)`, which integrates to two thirds of the glide's speed over
+/// the time the net buoyancy takes to go from zero to the glide's. (For a vehicle whose
+/// buoyancy does not change with depth: `constant_buoyancy_vehicle`.)
 fn cycle_geometry(plan: &glidepath::mission::ResolvedPlan) -> (f64, f64) {
     let c = &plan.cycle_plans[0];
     let (d, u) = (&c.descent, &c.ascent);
-    let t_down = c.z_bottom_m / d.vertical_speed_mps;
-    let t_up = (c.z_bottom_m - c.z_surface_m) / u.vertical_speed_mps;
-    let t_rise = c.z_surface_m / u.vertical_speed_mps;
     let t = &c.transitions;
-    let t_surfacing = t_rise.max(t.surfacing_pump_s);
-    let distance = d.horizontal_speed_mps * t_down + u.horizontal_speed_mps * (t_up + t_rise);
+    let trim = c.buoyancy.trim_cc;
+    let (surface, dive, climb) = (
+        t.surface_ballast_cc + trim,
+        d.ballast_cc + trim,
+        u.ballast_cc + trim,
+    );
+    let (w_d, w_u) = (d.vertical_speed_mps, u.vertical_speed_mps);
+    // 110 at the surface: floats until the net buoyancy turns negative, then sinks.
+    let sinking_s = t.inflect_down_at_surface_pump_s * (-dive) / (surface - dive);
+    let z_110 = w_d
+        * (2.0 / 3.0 * sinking_s
+            + (t.inflect_down_at_surface_s - t.inflect_down_at_surface_pump_s));
+    let t_down = (c.z_bottom_m - z_110) / w_d;
+    // 118: sinks until neutral, then rises, then climbs at the glide's speed.
+    let to_neutral_s = t.inflect_up_pump_s * (-dive) / (climb - dive);
+    let z_118 = c.z_bottom_m + w_d * 2.0 / 3.0 * to_neutral_s
+        - w_u
+            * (2.0 / 3.0 * (t.inflect_up_pump_s - to_neutral_s)
+                + (t.inflect_up_s - t.inflect_up_pump_s));
+    let t_up = (z_118 - c.z_surface_m) / w_u;
+    // 115: glides while it pumps, then noses down to the surface.
+    let distance =
+        d.horizontal_speed_mps * t_down + u.horizontal_speed_mps * (t_up + t.surfacing_pump_s);
     let duration = t.inflect_down_at_surface_s
         + t_down
         + t.inflect_up_s
         + t_up
-        + t_surfacing
+        + t.surfacing_s
         + c.surface_time_s;
     (distance, duration)
+}
+
+/// The shipped SeaExplorer with another turning radius and no buoyancy change with depth, so
+/// that its glides keep one speed and the cycle has a closed form.
+fn constant_buoyancy_vehicle(radius_m: f64) -> glidepath::vehicle::seaexplorer::SeaExplorer {
+    use glidepath::vehicle::seaexplorer::{Hydrodynamics, SeaExplorer};
+    let mut c = seaexplorer_with_turning_radius(radius_m).config().clone();
+    if let Hydrodynamics::SteadyGlide(m) = &mut c.hydrodynamics {
+        m.density_cc_per_kg_m3 = 0.0;
+        m.depth_cc_per_m = 0.0;
+    }
+    SeaExplorer::new(c)
 }
 
 #[test]
 fn still_water_transect_matches_geometry() {
     // A negligible turning radius isolates the geometry from the heading dynamics.
-    let vehicle = seaexplorer_with_turning_radius(0.01);
+    let vehicle = constant_buoyancy_vehicle(0.01);
     let plan = transect(60_000.0, 63.0, 1_000.0)
         .validate(&vehicle, "test")
         .unwrap();
@@ -80,12 +114,13 @@ fn still_water_transect_matches_geometry() {
 
 #[test]
 fn cross_current_with_compensation_matches_the_uniform_current_oracle() {
-    let vehicle = seaexplorer_with_turning_radius(0.01);
+    let vehicle = constant_buoyancy_vehicle(0.01);
     let radius_m = 1_000.0;
     let distance_m = 100_000.0;
-    let plan = transect(distance_m, 90.0, radius_m)
-        .validate(&vehicle, "test")
-        .unwrap();
+    // The oracle's constant heading divides by the cycle's mean speed through water.
+    let mut plan = transect(distance_m, 90.0, radius_m);
+    plan.current_compensation.speed = glidepath::mission::plan::CompensationSpeed::CycleMean;
+    let plan = plan.validate(&vehicle, "test").unwrap();
     let current = Current {
         east_mps: 0.0,
         north_mps: 0.1,

@@ -33,6 +33,7 @@ impl WingedGlider {
                 rechargeable: true,
                 energy_wh: 2000.0,
                 source: "test".into(),
+                voltage_curve: None,
             }],
             sensors: ["FLBBCD", "GPCTD", "Legato", "Rinko"]
                 .iter()
@@ -77,6 +78,8 @@ impl Vehicle for WingedGlider {
             inflect_up_s: 60.0,
             inflect_up_pump_s: 60.0,
             surfacing_pump_s: 20.0,
+            surfacing_s: 40.0,
+            surface_ballast_cc: 600.0,
         }
     }
     fn turning_radius_m(&self) -> f64 {

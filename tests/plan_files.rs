@@ -150,6 +150,125 @@ fn syntax_and_type_errors_name_the_line_or_path() {
     assert!(err.contains("cut.json"), "{err}");
 }
 
+/// A single waypoint, "go there" from a launch point ~20 km north-west of it: no segments.
+const GO_TO_TOML: &str = r#"
+name = "go to one point"
+start_time = "2024-03-01T06:00:00Z"
+battery_pack = "li-ion-standard"
+start = { lat_deg = 43.55, lon_deg = 7.30 }
+
+[[waypoints]]
+name = "target"
+lat_deg = 43.42
+lon_deg = 7.46
+validation_distance_m = 1000.0
+
+[[navigation_profiles]]
+name = "mid"
+saw = "saw(PU-20; PD+20; ZT10; ZB300; BU+250; BD-300)"
+
+[[payload_profiles]]
+name = "minimal"
+"#;
+
+#[test]
+fn a_single_waypoint_plan_flies_from_its_start_and_completes() {
+    use glidepath::dive::NoSteps;
+    use glidepath::env::Environment;
+    use glidepath::env::analytic::{DeepOcean, still_water};
+    use glidepath::geo::distance_and_bearing;
+    use glidepath::mission::{MissionState, StopReason, run_mission};
+    let plan = MissionPlan::parse(GO_TO_TOML, PlanFormat::Toml, "go.toml").unwrap();
+    assert!(plan.segments.is_empty());
+    let vehicle = SeaExplorer::default_config();
+    let resolved = plan.validate(&vehicle, "go.toml").unwrap();
+    assert_eq!(resolved.segments.len(), 1);
+    let water = still_water();
+    let r = run_mission(
+        &resolved,
+        &vehicle,
+        Environment::new(&water, &DeepOcean),
+        MissionState::at_launch(&resolved),
+        &mut NoSteps,
+    );
+    assert_eq!(
+        r.metrics.stop_reason,
+        StopReason::PlanComplete,
+        "{:?}",
+        r.metrics
+    );
+    assert_eq!(r.metrics.waypoints_hit, 1);
+    assert_eq!(r.final_state.waypoints_hit[0].name, "target");
+    // It flew there: the first surfacing is on the way from the launch point, the last one
+    // close to the target (within a dive's run of it).
+    let target = plan.waypoints[0].position();
+    let (from_launch_m, _) = distance_and_bearing(plan.start.unwrap(), target);
+    let first = r.surfacings.first().unwrap().position;
+    let last = r.surfacings.last().unwrap().position;
+    assert!(distance_and_bearing(first, target).0 < from_launch_m);
+    assert!(distance_and_bearing(last, target).0 < 3000.0, "{last:?}");
+    assert!(r.metrics.distance_over_ground_km * 1e3 > from_launch_m - 1000.0);
+    // The same flight as the explicit segment from "start".
+    let explicit = GO_TO_TOML.to_string()
+        + "\n[[segments]]\nfrom = \"start\"\nto = \"target\"\nnavigation_profile = \"mid\"\npayload_profile = \"minimal\"\n";
+    let explicit = MissionPlan::parse(&explicit, PlanFormat::Toml, "explicit.toml")
+        .unwrap()
+        .validate(&vehicle, "explicit.toml")
+        .unwrap();
+    assert_eq!(explicit, resolved);
+}
+
+#[test]
+fn single_waypoint_and_start_errors_name_the_field() {
+    // No start: nowhere to fly from.
+    expect_error(
+        &GO_TO_TOML.replace("start = { lat_deg = 43.55, lon_deg = 7.30 }", ""),
+        &["plan.toml: start:", "give start"],
+    );
+    // Two navigation profiles and no segments: which one?
+    expect_error(
+        &(GO_TO_TOML.to_string()
+            + "\n[[navigation_profiles]]\nname = \"deep\"\nsaw = \"saw(PU-20; PD+20; ZT10; ZB900; BU+250; BD-300)\"\n"),
+        &["plan.toml: segments:", "mid, deep"],
+    );
+    // A waypoint may not take the launch position's name.
+    expect_error(
+        &GO_TO_TOML.replace("name = \"target\"", "name = \"start\""),
+        &["waypoints[0].name", "reserved"],
+    );
+    // `from = "start"` only first, and only with a start.
+    let two = GO_TO_TOML.replace(
+        "[[navigation_profiles]]",
+        "[[waypoints]]\nname = \"next\"\nlat_deg = 43.40\nlon_deg = 7.60\nvalidation_distance_m = 1000.0\n\n[[navigation_profiles]]",
+    );
+    let seg = |from: &str, to: &str| {
+        format!(
+            "\n[[segments]]\nfrom = \"{from}\"\nto = \"{to}\"\nnavigation_profile = \"mid\"\npayload_profile = \"minimal\"\n"
+        )
+    };
+    validate_toml(&(two.clone() + &seg("start", "target") + &seg("target", "next"))).unwrap();
+    expect_error(
+        &(two.clone() + &seg("target", "next") + &seg("start", "target")),
+        &["segments[1].from", "first segment"],
+    );
+    expect_error(
+        &(two.replace("start = { lat_deg = 43.55, lon_deg = 7.30 }", "") + &seg("start", "target")),
+        &["segments[0].from", "give start"],
+    );
+    expect_error(
+        &(two.clone() + &seg("start", "target") + &seg("target", "start")),
+        &["segments[1].to", "launch position"],
+    );
+    // The start's position is checked as a waypoint's is.
+    expect_error(
+        &GO_TO_TOML.replace(
+            "lat_deg = 43.55, lon_deg = 7.30",
+            "lat_deg = 43.55, lon_deg = 207.30",
+        ),
+        &["plan.toml: start:", "not a valid position"],
+    );
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
 

@@ -1,26 +1,59 @@
 //! The SeaExplorer model against the real logs in `../shared/data/seaexplorer` (or
-//! `$GLIDEPATH_SHARED_DATA/seaexplorer`). Without that directory the tests say so and pass.
+//! `$GLIDEPATH_SHARED_DATA/seaexplorer`). Without that directory the tests say `SKIPPED` and
+//! pass, except under `CI=true`, where a skip fails. The logs are read where they are (or
+//! rewritten into temporary directories), never copied into the repository.
 
 use glidepath::io::{NavLog, read_seaexplorer_logs, shared_data_dir};
-use glidepath::vehicle::seaexplorer::calibration::{WindowOptions, evaluate, fit, steady_segments};
+use glidepath::vehicle::seaexplorer::calibration::{
+    Calibration, CycleLog, DensitySource, SteadySegment, WindowOptions, calibration_windows,
+    evaluate, fit,
+};
 use glidepath::vehicle::seaexplorer::{Hydrodynamics, SeaExplorer};
 use glidepath::vehicle::{GlideDirection, Vehicle, VerticalTarget};
+use std::path::{Path, PathBuf};
+
+const MISSIONS: [&str; 2] = ["sea035-m12-realtime", "sea046-m45-delayed"];
+
+/// The shared data directory, or `None` after saying the test is skipped. Under `CI=true` a
+/// skip is a failure: CI must run these checks.
+fn shared_data(what: &str) -> Option<PathBuf> {
+    if let Some(dir) = shared_data_dir() {
+        return Some(dir);
+    }
+    let message = format!(
+        "SKIPPED: no shared data directory (../shared/data or $GLIDEPATH_SHARED_DATA); {what} not run"
+    );
+    if std::env::var("CI").as_deref() == Ok("true") {
+        panic!("CI=true, so a skipped test fails: {message}");
+    }
+    eprintln!("{message}");
+    None
+}
 
 fn logs() -> Option<Vec<NavLog>> {
-    let Some(data) = shared_data_dir() else {
-        eprintln!(
-            "SKIPPED: no shared data directory (../shared/data or $GLIDEPATH_SHARED_DATA); real-log checks not run"
-        );
-        return None;
-    };
+    let data = shared_data("real-log checks")?;
     let mut all = Vec::new();
-    for mission in ["sea035-m12-realtime", "sea046-m45-delayed"] {
+    for mission in MISSIONS {
         all.extend(
             read_seaexplorer_logs(&data.join("seaexplorer").join(mission))
-                .expect("the shared logs read"),
+                .expect("the shared logs read")
+                .logs,
         );
     }
     Some(all)
+}
+
+fn windows(logs: &[NavLog]) -> Vec<SteadySegment> {
+    let cycles: Vec<CycleLog> = logs
+        .iter()
+        .map(|l| CycleLog {
+            mission: &l.mission,
+            cycle: l.cycle,
+            records: &l.records,
+            ctd: &l.ctd,
+        })
+        .collect();
+    calibration_windows(&cycles, &WindowOptions::default())
 }
 
 fn shipped_model() -> glidepath::vehicle::flight::SteadyGlideModel {
@@ -52,26 +85,56 @@ fn every_log_file_reads_with_its_ctd() {
     let max_depth = c38.records.iter().map(|r| r.depth_m).fold(0.0, f64::max);
     assert!((680.0..710.0).contains(&max_depth), "{max_depth}");
     assert!(
-        (c38.records[0].lat_deg - 48.91).abs() < 0.01
-            && (c38.records[0].lon_deg + 130.60).abs() < 0.01
+        (c38.records[0].lat_deg.unwrap() - 48.91).abs() < 0.01
+            && (c38.records[0].lon_deg.unwrap() + 130.60).abs() < 0.01
+    );
+    // Every column of these logs is there: the optional fields are filled where logged.
+    assert!(c38.records.iter().all(|r| r.pitch_deg.is_some()
+        && r.ballast_pos_cc.is_some()
+        && r.declination_deg == Some(16.0)
+        && r.dead_reckoning.is_none()));
+    assert!(
+        c38.records.iter().any(|r| r.altitude_m.is_none()),
+        "-1: no bottom lock"
+    );
+    assert!(
+        c38.payload_path
+            .as_ref()
+            .unwrap()
+            .ends_with("sea035.12.pld1.sub.38")
     );
 }
 
 #[test]
 fn the_shipped_flight_coefficients_are_the_fit_to_the_logs() {
     let Some(logs) = logs() else { return };
-    let opts = WindowOptions::default();
-    let segments: Vec<_> = logs
-        .iter()
-        .flat_map(|l| steady_segments(&l.records, &l.ctd, &l.mission, l.cycle, &opts))
-        .collect();
+    let segments = windows(&logs);
     assert!(segments.len() > 400, "{} windows", segments.len());
     assert!(
-        segments.iter().all(|s| s.density_kg_m3.is_some()),
-        "every window has CTD density"
+        segments
+            .iter()
+            .all(|s| s.density_kg_m3.is_some() && s.density_source == DensitySource::Ctd),
+        "every window has CTD density of its own"
     );
     let shipped = shipped_model();
     let c = fit(&shipped, &segments).unwrap();
+    // Physically plausible: no warnings, and every window behind every term.
+    assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+    let s = &c.support;
+    assert!(s.density_term_fitted);
+    assert_eq!(
+        (s.windows, s.excluded_windows, s.drag_and_lift_windows),
+        (segments.len(), 0, segments.len())
+    );
+    assert_eq!(
+        (s.density_from_ctd_windows, s.density_from_profile_windows),
+        (segments.len(), 0)
+    );
+    assert_eq!(s.depth_term_windows, [("*".to_string(), segments.len())]);
+    assert_eq!(
+        s.trim_windows.iter().map(|(_, n)| n).sum::<usize>(),
+        segments.len()
+    );
     // The configuration holds the fitted values (re-run `glidepath calibrate` when the data or
     // the method change).
     let rel = |a: f64, b: f64| (a - b).abs() / b;
@@ -189,8 +252,7 @@ fn modelled_transition_durations_match_the_logged_phases() {
 
 #[test]
 fn calibrate_command_reports_the_fit() {
-    let Some(data) = shared_data_dir() else {
-        eprintln!("SKIPPED: no shared data directory; calibrate command not run");
+    let Some(data) = shared_data("calibrate command") else {
         return;
     };
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_glidepath"))
@@ -207,6 +269,17 @@ fn calibrate_command_reports_the_fit() {
     );
     assert!(
         text.contains("fitted: C_D0 = 0.29") && text.contains("density term"),
+        "{text}"
+    );
+    // No warnings, said before the numbers; the support of each term after them.
+    let (plausible, fitted) = (
+        text.find("plausibility: no warnings").unwrap(),
+        text.find("fitted:").unwrap(),
+    );
+    assert!(plausible < fitted && !text.contains("WARNING"), "{text}");
+    assert!(
+        text.contains("density term: 573 (573 with a CTD sample of their own, 0 from their mission's CTD profile)")
+            && text.contains("C_D0 and lift slope: 573"),
         "{text}"
     );
     let err = std::process::Command::new(env!("CARGO_BIN_EXE_glidepath"))
@@ -257,5 +330,317 @@ fn fix_to_fix_speeds_bracket_the_modelled_through_water_speed() {
     assert!(
         modelled > through_water && modelled < 1.5 * through_water,
         "model {modelled} vs {through_water}"
+    );
+}
+
+/// The shared logs with one cycle's CTD removed: its windows take the density of their
+/// mission's CTD profile, and the fit hardly moves.
+#[test]
+fn windows_without_ctd_take_the_missions_profile_and_the_fit_holds() {
+    let Some(mut logs) = logs() else { return };
+    let full = fit(&shipped_model(), &windows(&logs)).unwrap();
+    for (mission, cycle) in [("sea035.12", 40), ("sea046.45", 12)] {
+        let log = logs
+            .iter_mut()
+            .find(|l| l.mission == mission && l.cycle == cycle)
+            .unwrap();
+        assert!(!log.ctd.is_empty());
+        log.ctd.clear();
+    }
+    let segments = windows(&logs);
+    let lost = segments
+        .iter()
+        .filter(|s| {
+            (s.mission == "sea035.12" && s.cycle == 40)
+                || (s.mission == "sea046.45" && s.cycle == 12)
+        })
+        .count();
+    assert!(lost >= 40, "{lost} windows in the two cycles");
+    let c = fit(&shipped_model(), &segments).unwrap();
+    let s = &c.support;
+    assert!(s.density_term_fitted && s.excluded_windows == 0);
+    assert_eq!(s.density_from_profile_windows, lost, "{s:?}");
+    assert_eq!(s.density_from_ctd_windows, segments.len() - lost);
+    assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+    let close = |what: &str, a: f64, b: f64| {
+        assert!(
+            (a - b).abs() <= 0.02 * b.abs(),
+            "{what}: {a} against {b} with every CTD sample"
+        );
+    };
+    close(
+        "C_D0",
+        c.model.drag_coefficient_0,
+        full.model.drag_coefficient_0,
+    );
+    close(
+        "lift slope",
+        c.model.lift_slope_per_rad,
+        full.model.lift_slope_per_rad,
+    );
+    close(
+        "K",
+        c.buoyancy.density_cc_per_kg_m3.unwrap(),
+        full.buoyancy.density_cc_per_kg_m3.unwrap(),
+    );
+    // Trims in cc, not relative: SEA046's is only 14 cc.
+    for (m, trim) in &full.buoyancy.trims_cc {
+        let t = c.buoyancy.trims_cc.iter().find(|(n, _)| n == m).unwrap().1;
+        assert!((t - trim).abs() < 2.0, "{m} trim {t} cc against {trim} cc");
+    }
+    eprintln!(
+        "without the CTD of two cycles ({lost} windows from the profile): C_D0 {:.4} ({:.4}), a {:.3} ({:.3}) /rad, K {:.2} ({:.2}), trims {:?} ({:?}), rms {:.2} % ({:.2} %)",
+        c.model.drag_coefficient_0,
+        full.model.drag_coefficient_0,
+        c.model.lift_slope_per_rad,
+        full.model.lift_slope_per_rad,
+        c.buoyancy.density_cc_per_kg_m3.unwrap(),
+        full.buoyancy.density_cc_per_kg_m3.unwrap(),
+        c.buoyancy.trims_cc,
+        full.buoyancy.trims_cc,
+        c.rms_error_percent,
+        full.rms_error_percent
+    );
+    // The profile densities are close to what the CTD measured in those windows.
+    let measured: Vec<_> = windows_by_cycle(&full, "sea035.12", 40);
+    let filled: Vec<_> = windows_by_cycle(&c, "sea035.12", 40);
+    assert_eq!(measured.len(), filled.len());
+    let diffs: Vec<f64> = measured.iter().zip(&filled).map(|(a, b)| b - a).collect();
+    let mean_abs = diffs.iter().map(|d| d.abs()).sum::<f64>() / diffs.len() as f64;
+    let max_abs = diffs.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    eprintln!("profile against CTD in cycle 40: mean |Δρ| {mean_abs:.3}, max {max_abs:.3} kg/m³");
+    assert!(mean_abs < 0.1 && max_abs < 0.5, "{diffs:?}");
+}
+
+fn windows_by_cycle(c: &Calibration, mission: &str, cycle: u32) -> Vec<f64> {
+    c.rows
+        .iter()
+        .filter(|r| r.segment.mission == mission && r.segment.cycle == cycle)
+        .map(|r| r.segment.density_kg_m3.unwrap())
+        .collect()
+}
+
+/// A mission without any CTD keeps a depth term of its own; the one with CTD keeps the
+/// density term.
+#[test]
+fn a_mission_without_ctd_gets_its_own_depth_term() {
+    let Some(mut logs) = logs() else { return };
+    for l in logs.iter_mut().filter(|l| l.mission == "sea046.45") {
+        l.ctd.clear();
+    }
+    let c = fit(&shipped_model(), &windows(&logs)).unwrap();
+    assert!(c.support.density_term_fitted);
+    let names: Vec<&str> = c
+        .buoyancy
+        .depth_cc_per_m
+        .iter()
+        .map(|(m, _)| m.as_str())
+        .collect();
+    assert_eq!(names, ["*", "sea046.45"]);
+    assert_eq!(
+        c.support.depth_term_windows,
+        [("*".to_string(), 528), ("sea046.45".to_string(), 45)]
+    );
+    let rel = |a: f64, b: f64| (a - b).abs() / b;
+    let shipped = shipped_model();
+    assert!(rel(c.model.lift_slope_per_rad, shipped.lift_slope_per_rad) < 0.05);
+}
+
+/// Rewrites a log keeping only some columns, in a new order.
+fn keep_columns(text: &str, keep: &[&str]) -> String {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(';').collect();
+    let index: Vec<usize> = keep
+        .iter()
+        .map(|k| header.iter().position(|h| h == k).unwrap())
+        .collect();
+    let mut out = keep.join(";");
+    out.push('\n');
+    for line in lines {
+        let fields: Vec<&str> = line.split(';').collect();
+        if fields.len() < header.len() - 1 {
+            continue;
+        }
+        let row: Vec<&str> = index.iter().map(|&i| fields[i]).collect();
+        out.push_str(&row.join(";"));
+        out.push('\n');
+    }
+    out
+}
+
+fn read_text(path: &Path) -> String {
+    let bytes = std::fs::read(path).unwrap();
+    glidepath::vehicle::seaexplorer::formats::decode_log(&path.display().to_string(), &bytes)
+        .unwrap()
+}
+
+/// The shared logs with only the columns the fit needs (no Declination, Heading, DesiredH,
+/// Lat/Lon, Voltage, ...), rewritten into a temporary tree with the navigation files in one
+/// folder and the payload files in another: the same fit.
+#[test]
+fn calibrate_needs_only_the_columns_it_uses_and_searches_sub_folders() {
+    let Some(data) = shared_data("calibration from minimal logs") else {
+        return;
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    for mission in MISSIONS {
+        let dir = data.join("seaexplorer").join(mission);
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_str().unwrap().to_string();
+            let name = name.strip_suffix(".gz").unwrap_or(&name).to_string();
+            let text = read_text(&path);
+            if name.contains(".gli.") {
+                let sub = tmp.path().join("minimal").join(mission).join("nav");
+                std::fs::create_dir_all(&sub).unwrap();
+                let text = keep_columns(
+                    &text,
+                    &[
+                        "Depth",
+                        "Timestamp",
+                        "NavState",
+                        "Pitch",
+                        "Roll",
+                        "BallastPos",
+                    ],
+                );
+                std::fs::write(sub.join(&name), text).unwrap();
+            } else if name.contains(".pld1.") {
+                let sub = tmp.path().join("minimal").join(mission).join("payload/ctd");
+                std::fs::create_dir_all(&sub).unwrap();
+                std::fs::write(sub.join(&name), text).unwrap();
+            }
+        }
+    }
+    let run = |args: &[&Path]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_glidepath"))
+            .arg("calibrate")
+            .arg("--json")
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let minimal = run(&[&tmp.path().join("minimal")]);
+    let full = run(&[
+        &data.join("seaexplorer").join(MISSIONS[0]),
+        &data.join("seaexplorer").join(MISSIONS[1]),
+    ]);
+    for key in ["drag_coefficient_0", "lift_slope_per_rad"] {
+        assert_eq!(
+            minimal["fit"]["model"][key], full["fit"]["model"][key],
+            "{key}"
+        );
+    }
+    assert_eq!(minimal["fit"]["buoyancy"], full["fit"]["buoyancy"]);
+    assert_eq!(minimal["fit"]["support"], full["fit"]["support"]);
+    assert_eq!(minimal["fit"]["warnings"], serde_json::json!([]));
+    // Without Lat/Lon there are no fix-to-fix speeds; with them, SEA035's eleven dives.
+    assert_eq!(minimal["fix_to_fix"], serde_json::json!([]));
+    assert_eq!(full["fix_to_fix"].as_array().unwrap().len(), 15);
+}
+
+/// A log the test writes itself, with only the columns the fit needs (no Declination, Roll,
+/// Heading, Lat/Lon, Voltage, no payload file): `glidepath calibrate` reads it from a
+/// sub-folder and recovers the model that flew it. Needs no shared data.
+#[test]
+fn calibrate_fits_a_log_written_with_only_the_needed_columns() {
+    use glidepath::vehicle::FlightModel;
+    let mut truth = shipped_model();
+    truth.drag_coefficient_0 = 0.35;
+    truth.lift_slope_per_rad = 11.0;
+    truth.trim_cc = 100.0;
+    truth.ballast_limit_cc = f64::INFINITY;
+    let start = chrono::NaiveDate::from_ymd_opt(2024, 3, 1)
+        .unwrap()
+        .and_hms_opt(0, 0, 0)
+        .unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("glider/raw");
+    std::fs::create_dir_all(&dir).unwrap();
+    let yos = [
+        (18.0, -450.0, 22.0, 150.0),
+        (21.0, -250.0, 19.0, 300.0),
+        (24.0, -350.0, 16.0, 250.0),
+    ];
+    for (k, (down_pitch, down_cc, up_pitch, up_cc)) in yos.into_iter().enumerate() {
+        let w = |pitch: f64, direction, cc: f64| {
+            truth
+                .solve(pitch, direction, VerticalTarget::Ballast { cc })
+                .unwrap()
+                .vertical_speed_mps
+        };
+        let (w_down, w_up) = (
+            w(down_pitch, GlideDirection::Descent, down_cc),
+            w(up_pitch, GlideDirection::Ascent, up_cc),
+        );
+        let mut text = String::from("Timestamp;NavState;Depth;Pitch;BallastPos\r\n");
+        let mut row = |t: f64, state: u16, depth: f64, pitch: f64, ballast: f64| {
+            let time = start + chrono::Duration::seconds(t as i64);
+            text.push_str(&format!(
+                "{};{state};{depth:.3};{pitch:.2};{ballast:.1}\r\n",
+                time.format("%d/%m/%Y %H:%M:%S")
+            ));
+        };
+        let t0 = 20_000.0 * k as f64;
+        for i in 0..6 {
+            row(t0 + 10.0 * i as f64, 116, 0.0, 0.0, 500.0);
+        }
+        let descent_s = 300.0 / w_down;
+        let mut t = t0 + 60.0;
+        while t < t0 + 60.0 + descent_s {
+            row(t, 100, w_down * (t - t0 - 60.0), -down_pitch, down_cc);
+            t += 10.0;
+        }
+        let bottom = t0 + 60.0 + descent_s;
+        for i in 0..6 {
+            row(bottom + 10.0 * i as f64, 118, 300.0, 0.0, 0.0);
+        }
+        let mut t = bottom + 60.0;
+        while t < bottom + 60.0 + 295.0 / w_up {
+            row(t, 117, 300.0 - w_up * (t - bottom - 60.0), up_pitch, up_cc);
+            t += 10.0;
+        }
+        std::fs::write(dir.join(format!("syn.1.gli.sub.{}", k + 1)), text).unwrap();
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_glidepath"))
+        .args(["calibrate", "--json"])
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let fit = &json["fit"];
+    let model = &fit["model"];
+    let rel = |key: &str, expect: f64| (model[key].as_f64().unwrap() - expect).abs() / expect;
+    assert!(rel("drag_coefficient_0", 0.35) < 0.01, "{model}");
+    assert!(rel("lift_slope_per_rad", 11.0) < 0.01, "{model}");
+    assert!(
+        fit["rms_error_percent"].as_f64().unwrap() < 0.5,
+        "{}",
+        fit["rms_error_percent"]
+    );
+    assert!(
+        fit["support"]["windows"].as_u64().unwrap() >= 30,
+        "{}",
+        fit["support"]
+    );
+    // Without a payload file there is no density term, and the fit says so.
+    assert_eq!(fit["support"]["density_term_fitted"], false);
+    let warnings = fit["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().starts_with("no density term")),
+        "{warnings:?}"
     );
 }

@@ -9,7 +9,7 @@ use glidepath::env::{Current, Environment};
 use glidepath::mission::{MissionPlan, MissionState, SurfacingRecord, run_mission};
 use glidepath::report::rfc3339;
 use glidepath::scenarios;
-use glidepath::vehicle::calibrated::ConsumptionScaled;
+use glidepath::vehicle::calibrated::AsObserved;
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 use serde_json::{Value, json};
 use std::path::PathBuf;
@@ -140,9 +140,10 @@ impl TruthOptions {
         }
         let vehicle = SeaExplorer::default_config();
         let resolved = plan.validate(&vehicle, "replay plan")?;
-        let truth = ConsumptionScaled {
+        let truth = AsObserved {
             inner: &vehicle,
             factor: self.energy_factor,
+            glides: None,
         };
         let field = UniformCurrent(current);
         let result = run_mission(

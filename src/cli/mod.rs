@@ -37,10 +37,13 @@ enum Command {
         #[command(flatten)]
         run: RunOptions,
     },
-    /// Simulate a mission plan (TOML or JSON) and write its logs.
+    /// Simulate a mission plan (TOML, JSON, or a SeaExplorer mission file .msn) and write its logs.
     Simulate {
-        /// The mission plan file (.toml or .json).
+        /// The mission plan file (.toml or .json), or a SeaExplorer mission file (.msn, with
+        /// --start).
         plan: PathBuf,
+        #[command(flatten)]
+        msn: MsnArgs,
         #[command(flatten)]
         run: RunOptions,
     },
@@ -70,9 +73,10 @@ enum Command {
         #[arg(long)]
         vehicle: Option<PathBuf>,
     },
-    /// Fit the SeaExplorer flight model to real navigation logs (*.gli.sub.N[.gz]).
+    /// Fit the SeaExplorer flight model to real navigation logs (*.gli.sub.N, *.gli.raw.N, .gz).
     Calibrate {
-        /// Directories of navigation logs, one or more missions.
+        /// Directories of navigation and payload logs, searched with their sub-folders; one or
+        /// more missions.
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
         /// Seconds skipped at both ends of each steady glide.
@@ -198,6 +202,43 @@ enum OutsidePolicy {
     Hold,
 }
 
+/// What a SeaExplorer `.msn` does not hold, for `simulate FILE.msn` (refused with other plans,
+/// which say it themselves).
+#[derive(Args, Clone, Default)]
+#[command(next_help_heading = "SeaExplorer .msn plans")]
+struct MsnArgs {
+    /// Launch position LAT,LON in degrees, e.g. 43.80,5.84 (required: a .msn has none).
+    #[arg(long, value_name = "LAT,LON", allow_hyphen_values = true)]
+    start: Option<String>,
+    /// Launch time, RFC 3339 (default: now, UTC).
+    #[arg(long, value_name = "RFC3339")]
+    start_time: Option<String>,
+    /// Battery pack of the vehicle configuration (default: its first pack).
+    #[arg(long, value_name = "NAME")]
+    battery_pack: Option<String>,
+    /// Validation distance of every waypoint, m (default 500).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    validation_distance: Option<f64>,
+    /// Time at the surface after each dive, s (default: the plan schema's 600 s).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    surface_time: Option<f64>,
+}
+
+impl MsnArgs {
+    /// The first `.msn` option given, as its flag.
+    fn first_given(&self) -> Option<&'static str> {
+        [
+            (self.start.is_some(), "--start"),
+            (self.start_time.is_some(), "--start-time"),
+            (self.battery_pack.is_some(), "--battery-pack"),
+            (self.validation_distance.is_some(), "--validation-distance"),
+            (self.surface_time.is_some(), "--surface-time"),
+        ]
+        .into_iter()
+        .find_map(|(given, flag)| given.then_some(flag))
+    }
+}
+
 #[derive(Args, Clone)]
 struct RunOptions {
     #[command(flatten)]
@@ -232,11 +273,14 @@ fn run(cli: Cli) -> Result<()> {
                 scenarios::nice_calvi(),
                 "built-in plan examples/nice-calvi.toml",
                 &run,
+                &[],
             )
         }
-        Command::Simulate { plan, run } => {
+        Command::Simulate { plan, msn, run } => {
             let origin = plan.display().to_string();
-            simulate(read_plan(&plan)?, &origin, &run)
+            let vehicle = load_vehicle(run.env.vehicle.as_deref())?;
+            let (read, notes) = read_plan_with(&plan, &msn, &vehicle)?;
+            simulate(read, &origin, &run, &notes)
         }
         Command::Compare { plans, env, json } => compare(&plans, &env, json),
         Command::Flight {
@@ -279,13 +323,121 @@ fn load_vehicle(path: Option<&Path>) -> Result<SeaExplorer> {
     }
 }
 
+fn is_msn(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("msn"))
+}
+
+/// Reads a TOML or JSON plan file. A `.msn` needs a launch position, which only `simulate`
+/// takes (`read_plan_with`).
 fn read_plan(path: &Path) -> Result<MissionPlan> {
     let origin = path.display().to_string();
+    if is_msn(path) {
+        bail!(
+            "{origin}: a SeaExplorer .msn has no launch position: simulate it with \
+             `glidepath simulate {origin} --start LAT,LON`, or write it as a .toml plan"
+        );
+    }
     let format = PlanFormat::from_path(&origin)
-        .ok_or_else(|| anyhow!("{origin}: a plan file must end in .toml or .json"))?;
+        .ok_or_else(|| anyhow!("{origin}: a plan file must end in .toml, .json or .msn"))?;
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read plan {origin}"))?;
     Ok(MissionPlan::parse(&text, format, &origin)?)
+}
+
+/// Reads a plan file for `simulate`: TOML and JSON as they are, a SeaExplorer `.msn` converted
+/// with the `.msn` options (`--start` is required). Returns the reader's notes (settings not
+/// applied, values taken from the options) for the summary.
+fn read_plan_with(
+    path: &Path,
+    msn: &MsnArgs,
+    vehicle: &SeaExplorer,
+) -> Result<(MissionPlan, Vec<String>)> {
+    use glidepath::vehicle::seaexplorer::msn::{MsnError, MsnOptions, read_msn};
+    let origin = path.display().to_string();
+    if !is_msn(path) {
+        if let Some(flag) = msn.first_given() {
+            bail!(
+                "{flag} is only for SeaExplorer .msn plans: {origin} gives its start, time, pack, \
+                 validation distances and surface times itself"
+            );
+        }
+        return Ok((read_plan(path)?, Vec::new()));
+    }
+    let start = msn.start.as_deref().ok_or_else(|| {
+        anyhow!(
+            "{origin}: a .msn has no launch position: give --start LAT,LON (degrees, e.g. \
+             --start 43.80,5.84)"
+        )
+    })?;
+    let (lat_deg, lon_deg) = {
+        let mut parts = start.split(',').map(|p| p.trim().parse::<f64>());
+        match (parts.next(), parts.next(), parts.next()) {
+            (Some(Ok(lat)), Some(Ok(lon)), None) => (lat, lon),
+            _ => bail!("--start '{start}' must be LAT,LON in degrees, e.g. --start 43.80,5.84"),
+        }
+    };
+    let start_time = match msn.start_time.as_deref() {
+        Some(t) => chrono::DateTime::parse_from_rfc3339(t)
+            .map_err(|e| {
+                anyhow!("--start-time '{t}': {e}: use RFC 3339, e.g. 2024-03-01T06:00:00Z")
+            })?
+            .with_timezone(&chrono::Utc),
+        None => chrono::Utc::now(),
+    };
+    let packs: Vec<&str> = vehicle
+        .battery_packs()
+        .iter()
+        .map(|p| p.name.as_str())
+        .collect();
+    let battery_pack = match msn.battery_pack.as_deref() {
+        Some(p) if packs.contains(&p) => p.to_string(),
+        Some(p) => bail!(
+            "--battery-pack '{p}': the {} has {}",
+            vehicle.model_name(),
+            packs.join(", ")
+        ),
+        None => packs
+            .first()
+            .ok_or_else(|| {
+                anyhow!("the vehicle configuration has no battery pack: give --battery-pack")
+            })?
+            .to_string(),
+    };
+    let mut options = MsnOptions::new(
+        start_time,
+        glidepath::geo::GeoPoint::new(lat_deg, lon_deg),
+        battery_pack,
+    );
+    if let Some(d) = msn.validation_distance {
+        options.validation_distance_m = d;
+    }
+    options.surface_time_s = msn.surface_time;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read plan {origin}"))?;
+    let read = read_msn(&text, &origin, &options).map_err(|e| match e {
+        MsnError::Option {
+            option, message, ..
+        } => {
+            let flag = match option {
+                "start" => "--start",
+                "validation_distance_m" => "--validation-distance",
+                "surface_time_s" => "--surface-time",
+                "battery_pack" => "--battery-pack",
+                other => other,
+            };
+            anyhow!("{flag}: {message}")
+        }
+        other => anyhow!(other),
+    })?;
+    // Validation errors of the converted plan point back at the file's line.
+    if let Err(e) = read.plan.validate(vehicle, &origin) {
+        match read.source_line(&e.field) {
+            Some(line) => bail!("{origin}: line {line} ({}): {}", e.field, e.message),
+            None => bail!("{e}"),
+        }
+    }
+    Ok((read.plan, read.notes))
 }
 
 /// The environment named on the command line, built for a plan.
@@ -520,9 +672,16 @@ fn check_waypoints(
             let (p, _) = resolved.waypoints[i];
             if let Some(depth) = bathymetry.seabed_depth_m(p) {
                 let name = &resolved.waypoint_names[i];
+                // The launch position, when a segment flies from it, is resolved as a waypoint
+                // after the plan's own (the name is reserved for it).
+                let what = if name == glidepath::mission::plan::START_WAYPOINT {
+                    "start (the launch position)".to_string()
+                } else {
+                    format!("waypoints[{i}] ({name})")
+                };
                 if depth <= 0.0 {
                     bail!(
-                        "{origin}: waypoints[{i}] ({name}) at ({:.4}, {:.4}) is on land ({:.0} m above sea level in {})",
+                        "{origin}: {what} at ({:.4}, {:.4}) is on land ({:.0} m above sea level in {})",
                         p.lat_deg,
                         p.lon_deg,
                         -depth,
@@ -531,7 +690,7 @@ fn check_waypoints(
                 }
                 if depth < profile.z_surface_m + profile.altimeter_safety_m {
                     bail!(
-                        "{origin}: waypoints[{i}] ({name}) is in {depth:.0} m of water, shallower than the profile's surfacing depth plus altimeter safety ({:.0} m)",
+                        "{origin}: {what} is in {depth:.0} m of water, shallower than the profile's surfacing depth plus altimeter safety ({:.0} m)",
                         profile.z_surface_m + profile.altimeter_safety_m
                     );
                 }
@@ -541,7 +700,14 @@ fn check_waypoints(
     Ok(())
 }
 
-fn simulate(mut plan: MissionPlan, origin: &str, opts: &RunOptions) -> Result<()> {
+/// Simulates a plan and prints (or writes) the results; `plan_notes` are what reading the plan
+/// file had to say (a `.msn`'s settings not applied), printed with the summary.
+fn simulate(
+    mut plan: MissionPlan,
+    origin: &str,
+    opts: &RunOptions,
+    plan_notes: &[String],
+) -> Result<()> {
     if let Some(step) = &opts.step {
         plan.time_step = parse_step(step)?;
     }
@@ -570,6 +736,10 @@ fn simulate(mut plan: MissionPlan, origin: &str, opts: &RunOptions) -> Result<()
     };
     let compute_ms = started.elapsed().as_secs_f64() * 1e3;
     if opts.json {
+        // Standard output is the JSON document alone.
+        for note in plan_notes {
+            eprintln!("note: {note}");
+        }
         println!(
             "{}",
             serde_json::to_string_pretty(&report::result_json(&result, Some(compute_ms)))?
@@ -587,6 +757,9 @@ fn simulate(mut plan: MissionPlan, origin: &str, opts: &RunOptions) -> Result<()
         );
         println!("  currents     {}", env.currents.describe());
         println!("  bathymetry   {}", env.bathymetry.describe());
+        for note in plan_notes {
+            println!("  plan note    {note}");
+        }
         for note in &env.notes {
             println!("  note         {note}");
         }
@@ -763,43 +936,43 @@ fn calibrate(dirs: &[PathBuf], edge_s: f64, json: bool, vehicle_path: Option<&Pa
     use glidepath::vehicle::FlightModel;
     use glidepath::vehicle::seaexplorer::Hydrodynamics;
     use glidepath::vehicle::seaexplorer::calibration::{
-        WindowOptions, evaluate, fit, steady_segments,
+        CalibrationRow, CycleLog, Plausibility, WindowOptions, calibration_windows, evaluate,
+        fit_with,
     };
+    use glidepath::vehicle::seaexplorer::formats::{LogRate, NavRecord};
     let vehicle = load_vehicle(vehicle_path)?;
     let Hydrodynamics::SteadyGlide(configured) = vehicle.config().hydrodynamics.clone() else {
         bail!("calibration fits the steady-glide model; the vehicle configuration uses a table");
     };
+    let hull = &vehicle.config().vehicle;
+    let plausibility = Plausibility::for_hull(hull.hull_length_m, hull.hull_diameter_m);
     let opts = WindowOptions {
         edge_s,
         ..WindowOptions::default()
     };
-    let mut segments = Vec::new();
-    let mut logs = Vec::new();
-    for dir in dirs {
-        logs.extend(glidepath::io::read_seaexplorer_logs(dir)?);
-    }
-    for log in &logs {
-        segments.extend(steady_segments(
-            &log.records,
-            &log.ctd,
-            &log.mission,
-            log.cycle,
-            &opts,
-        ));
-    }
-    let cycles: Vec<(
-        &str,
-        u32,
-        &[glidepath::vehicle::seaexplorer::logs::NavRecord],
-    )> = logs
+    let set = glidepath::io::read_seaexplorer_logs_in(dirs)?;
+    let logs = &set.logs;
+    let cycle_logs: Vec<CycleLog> = logs
+        .iter()
+        .map(|l| CycleLog {
+            mission: &l.mission,
+            cycle: l.cycle,
+            records: &l.records,
+            ctd: &l.ctd,
+        })
+        .collect();
+    let segments = calibration_windows(&cycle_logs, &opts);
+    let cycles: Vec<(&str, u32, &[NavRecord])> = logs
         .iter()
         .map(|l| (l.mission.as_str(), l.cycle, l.records.as_slice()))
         .collect();
     let fixes = glidepath::vehicle::seaexplorer::calibration::fix_to_fix_speeds(&cycles);
-    let c = fit(&configured, &segments)?;
-    // The shipped coefficients with the fitted buoyancy terms: how well the configuration matches.
-    let shipped = evaluate(&configured, &c.buoyancy, &segments);
-    let rms_percent = |rows: &[glidepath::vehicle::seaexplorer::calibration::CalibrationRow]| {
+    let c = fit_with(&configured, &segments, &plausibility)?;
+    // The shipped coefficients with the fitted buoyancy terms, on the windows the fit used:
+    // how well the configuration matches.
+    let used: Vec<_> = c.rows.iter().map(|r| r.segment.clone()).collect();
+    let shipped = evaluate(&configured, &c.buoyancy, &used);
+    let rms_percent = |rows: &[CalibrationRow]| {
         let e: Vec<f64> = rows
             .iter()
             .map(|r| {
@@ -813,19 +986,48 @@ fn calibrate(dirs: &[PathBuf], edge_s: f64, json: bool, vehicle_path: Option<&Pa
     if json {
         println!(
             "{}",
-            serde_json::to_string_pretty(
-                &serde_json::json!({"fit": c, "configured_rms_error_percent": rms_percent(&shipped), "fix_to_fix": fixes})
-            )?
+            serde_json::to_string_pretty(&serde_json::json!({
+                "fit": c,
+                "configured_rms_error_percent": rms_percent(&shipped),
+                "fix_to_fix": fixes,
+                "duplicates": set.duplicates,
+                "unpaired_payloads": set.unpaired_payloads,
+            }))?
         );
         return Ok(());
     }
+    let raw = logs.iter().filter(|l| l.rate == LogRate::Raw).count();
     println!(
-        "  {} steady-glide windows of up to {:.0} s from {} director{}\n",
-        segments.len(),
-        opts.window_s,
+        "  {} navigation files ({} raw, {} sub; {} with CTD) from {} director{}",
+        logs.len(),
+        raw,
+        logs.len() - raw,
+        logs.iter().filter(|l| !l.ctd.is_empty()).count(),
         dirs.len(),
         if dirs.len() == 1 { "y" } else { "ies" }
     );
+    for d in &set.duplicates {
+        println!("  note: {d}");
+    }
+    for p in &set.unpaired_payloads {
+        println!(
+            "  note: {} has no navigation file of its cycle: not read",
+            p.display()
+        );
+    }
+    println!(
+        "  {} steady-glide windows of up to {:.0} s\n",
+        segments.len(),
+        opts.window_s
+    );
+    if c.warnings.is_empty() {
+        println!("  plausibility: no warnings\n");
+    } else {
+        for w in &c.warnings {
+            println!("  WARNING: {w}");
+        }
+        println!();
+    }
     println!(
         "  {:<10} {:<8} {:>4} {:>6} {:>8} {:>8} {:>8} {:>8} {:>8}",
         "mission", "phase", "n", "pitch", "ballast", "w log", "w model", "u model", "AoA"
@@ -844,7 +1046,6 @@ fn calibrate(dirs: &[PathBuf], edge_s: f64, json: bool, vehicle_path: Option<&Pa
             )
         })
         .collect();
-    groups.dedup();
     groups.sort();
     groups.dedup();
     for (mission, phase) in &groups {
@@ -856,9 +1057,7 @@ fn calibrate(dirs: &[PathBuf], edge_s: f64, json: bool, vehicle_path: Option<&Pa
                     && &format!("{:?}", r.segment.direction).to_lowercase() == phase
             })
             .collect();
-        let mean = |f: &dyn Fn(
-            &glidepath::vehicle::seaexplorer::calibration::CalibrationRow,
-        ) -> Option<f64>| {
+        let mean = |f: &dyn Fn(&CalibrationRow) -> Option<f64>| {
             let v: Vec<f64> = rows.iter().filter_map(|r| f(r)).collect();
             v.iter().sum::<f64>() / v.len().max(1) as f64
         };
@@ -890,16 +1089,48 @@ fn calibrate(dirs: &[PathBuf], edge_s: f64, json: bool, vehicle_path: Option<&Pa
     if let Some(k) = c.buoyancy.density_cc_per_kg_m3 {
         println!("  density term: {k:.2} cc per kg/m³ of in-situ density above 1025 (CTD)");
     }
+    let depth_term_name = |mission: &str| {
+        if mission == "*" {
+            "(missions with CTD)".to_string()
+        } else {
+            mission.to_string()
+        }
+    };
     for (mission, cz) in &c.buoyancy.depth_cc_per_m {
-        println!(
-            "  depth term {}: {cz:+.3} cc/m",
-            if mission == "*" { "(all)" } else { mission }
-        );
+        println!("  depth term {}: {cz:+.3} cc/m", depth_term_name(mission));
     }
     println!(
         "  depth-rate error: rms {:.2} % ({:.4} m/s), max {:.1} % ({} iterations)",
         c.rms_error_percent, c.rms_error_mps, c.max_error_percent, c.iterations
     );
+    let sup = &c.support;
+    println!("\n  support (windows behind each fitted term):");
+    println!("    C_D0 and lift slope: {}", sup.drag_and_lift_windows);
+    for (mission, n) in &sup.trim_windows {
+        println!("    trim {mission}: {n}");
+    }
+    if sup.density_term_fitted {
+        println!(
+            "    density term: {} ({} with a CTD sample of their own, {} from their mission's CTD profile)",
+            sup.density_from_ctd_windows + sup.density_from_profile_windows,
+            sup.density_from_ctd_windows,
+            sup.density_from_profile_windows
+        );
+    } else {
+        println!(
+            "    density term: not fitted ({} of {} windows have a CTD sample)",
+            sup.ctd_windows, sup.windows
+        );
+    }
+    for (mission, n) in &sup.depth_term_windows {
+        println!("    depth term {}: {n}", depth_term_name(mission));
+    }
+    if sup.excluded_windows > 0 {
+        println!(
+            "    left out: {} (no CTD sample, beyond their mission's profile)",
+            sup.excluded_windows
+        );
+    }
     let mut at20 = *m;
     at20.trim_cc = 0.0;
     at20.ballast_limit_cc = f64::INFINITY;
@@ -909,7 +1140,7 @@ fn calibrate(dirs: &[PathBuf], edge_s: f64, json: bool, vehicle_path: Option<&Pa
         VerticalTarget::VerticalSpeed { mps: 0.2 },
     ) {
         println!(
-            "  at 20° and 0.20 m/s: AoA {:.2}°, glide {:.2}°, u {:.3} m/s, net buoyancy {:.0} cc",
+            "\n  at 20° and 0.20 m/s: AoA {:.2}°, glide {:.2}°, u {:.3} m/s, net buoyancy {:.0} cc",
             s.angle_of_attack_deg, s.glide_angle_deg, s.horizontal_speed_mps, -s.ballast_cc
         );
     }

@@ -1,11 +1,12 @@
-//! The environment a glider flies through: ocean currents and the seabed.
+//! The environment a glider flies through: ocean currents, the seabed and the water's density.
 //!
-//! Everything that moves through the ocean asks the environment through two small traits,
-//! [`CurrentField`] and [`Bathymetry`]; the dive loop does not know whether a field is analytic,
+//! Everything that moves through the ocean asks the environment through small traits,
+//! [`CurrentField`], [`Bathymetry`] and [`density::WaterDensity`]; the dive loop does not know whether a field is analytic,
 //! a gridded forecast or a file read lazily from disk. Times are seconds since the Unix epoch
 //! (UTC), depths metres positive down, positions WGS84 degrees.
 
 pub mod analytic;
+pub mod density;
 pub mod grid;
 pub mod netcdf;
 pub mod projection;
@@ -64,19 +65,27 @@ pub trait Bathymetry: Send + Sync {
     fn describe(&self) -> String;
 }
 
-/// The pair a simulation needs: currents and seabed.
+/// What a simulation flies through: currents, seabed and the water's density.
 #[derive(Clone, Copy)]
 pub struct Environment<'a> {
     pub currents: &'a dyn CurrentField,
     pub bathymetry: &'a dyn Bathymetry,
+    pub density: &'a dyn density::WaterDensity,
 }
 
 impl<'a> Environment<'a> {
+    /// Currents and seabed in the [`density::StandardOcean`].
     pub fn new(currents: &'a dyn CurrentField, bathymetry: &'a dyn Bathymetry) -> Self {
         Self {
             currents,
             bathymetry,
+            density: &density::StandardOcean,
         }
+    }
+
+    /// The same with a measured density.
+    pub fn with_density(self, density: &'a dyn density::WaterDensity) -> Self {
+        Self { density, ..self }
     }
 }
 

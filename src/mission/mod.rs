@@ -280,6 +280,20 @@ pub fn compensated_heading_deg(bearing_deg: f64, current: Current, speed_mps: f6
     Some(wrap_bearing_deg(bearing_deg - correction.to_degrees()))
 }
 
+/// The speed through water the heading correction divides by: the glide's horizontal speed,
+/// or the last cycle's mean speed through water (the glide's before there is one).
+pub fn compensation_speed_mps(
+    kind: plan::CompensationSpeed,
+    cycle: &crate::dive::CyclePlan,
+    cycle_mean_mps: Option<f64>,
+) -> f64 {
+    let glide = 0.5 * (cycle.descent.horizontal_speed_mps + cycle.ascent.horizontal_speed_mps);
+    match kind {
+        plan::CompensationSpeed::Glide => glide,
+        plan::CompensationSpeed::CycleMean => cycle_mean_mps.unwrap_or(glide),
+    }
+}
+
 /// The random heading the glider is left in at the surface, derived from the seed and the dive
 /// number alone so that a mission resumed at any surfacing draws the same sequence.
 fn surface_heading_deg(seed: u64, dive: u32) -> f64 {
@@ -373,9 +387,10 @@ pub fn run_mission_cycles(
         let compensate = plan.compensation.enabled && dive >= plan.compensation.from_dive;
         let commanded = match (compensate, state.current_estimate) {
             (true, Some(current)) => {
-                let speed = state.speed_through_water_estimate_mps.unwrap_or(
-                    0.5 * (cycle_plan.descent.horizontal_speed_mps
-                        + cycle_plan.ascent.horizontal_speed_mps),
+                let speed = compensation_speed_mps(
+                    plan.compensation.speed,
+                    cycle_plan,
+                    state.speed_through_water_estimate_mps,
                 );
                 match compensated_heading_deg(bearing_deg, current, speed) {
                     Some(h) => {

@@ -3,10 +3,18 @@
 //! One schema, read from TOML or JSON (`examples/` has both). Parsing checks the shape;
 //! [`MissionPlan::validate`] checks the meaning against a vehicle (every reference resolves,
 //! every profile has a steady glide, the segments chain) and names the field that is wrong.
+//!
+//! A plan may start from its launch position rather than from a waypoint, so a single waypoint
+//! ("go there") is a whole plan: a segment may say `from = "start"` (a reserved name meaning
+//! the plan's `start`), and a plan without `segments` flies from its `start` through every
+//! waypoint in order with its only navigation and payload profiles. Both are handled in
+//! resolution: the [`ResolvedPlan`] then carries the launch position as one more waypoint at
+//! the end of its lists, named `start`, so a [`ResolvedSegment`] is still a pair of indices.
 
 use crate::dive::{CyclePlan, PayloadPower, TimeStep};
+use crate::env::density::WaterDensity;
 use crate::geo::{GeoPoint, PositionUpdate};
-use crate::vehicle::{ActivePhases, GlideDirection, Phase, Vehicle, VerticalTarget};
+use crate::vehicle::{ActivePhases, GlideDirection, GlideLaw, Phase, Vehicle, VerticalTarget};
 use chrono::{DateTime, Utc};
 use serde::{Deserialize, Serialize};
 
@@ -17,7 +25,8 @@ pub struct MissionPlan {
     pub name: String,
     /// Launch time (RFC 3339, UTC).
     pub start_time: DateTime<Utc>,
-    /// Launch position; defaults to the first segment's `from` waypoint.
+    /// Launch position; defaults to the first segment's `from` waypoint. Needed when a segment
+    /// flies `from = "start"`, and when the plan has no segments and fewer than two waypoints.
     #[serde(default)]
     pub start: Option<GeoPoint>,
     /// Name of a battery pack of the vehicle configuration.
@@ -40,8 +49,16 @@ pub struct MissionPlan {
     pub waypoints: Vec<Waypoint>,
     pub navigation_profiles: Vec<NavigationProfile>,
     pub payload_profiles: Vec<PayloadProfile>,
+    /// The legs, in order. Without any, the plan flies from `start` through every waypoint in
+    /// order (or, with no `start`, from the first waypoint through the others) with its only
+    /// navigation and payload profiles: see [`MissionPlan::segments_to_fly`].
+    #[serde(default)]
     pub segments: Vec<Segment>,
 }
+
+/// The reserved waypoint name of the launch position (`start`): a segment may fly
+/// `from = "start"`, and no waypoint may be called so.
+pub const START_WAYPOINT: &str = "start";
 
 fn default_charge() -> f64 {
     100.0
@@ -155,7 +172,8 @@ impl SensorUse {
     }
 }
 
-/// A leg of the plan: from one waypoint to another with a flight and a payload profile.
+/// A leg of the plan: from one waypoint (or, for the first, the launch position `"start"`) to
+/// another with a flight and a payload profile.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Segment {
@@ -165,7 +183,8 @@ pub struct Segment {
     pub payload_profile: String,
 }
 
-/// A waypoint by name or by index (0-based) in `waypoints`.
+/// A waypoint by name or by index (0-based) in `waypoints`; the name `"start"` is the plan's
+/// launch position (only as the first segment's `from`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum WaypointRef {
@@ -189,6 +208,23 @@ pub struct CurrentCompensation {
     /// First dive (1-based) whose heading is corrected.
     #[serde(default = "default_from_dive")]
     pub from_dive: u32,
+    /// The speed through water the correction divides by: `glide` (default) or `cycle-mean`.
+    #[serde(default)]
+    pub speed: CompensationSpeed,
+}
+
+/// Which speed through water the heading correction `ΔH = asin(Vc sin β / V)` uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CompensationSpeed {
+    /// The glide's horizontal speed, as the reference design and a glider's own steering
+    /// compute it: the glider holds its track while it glides and drifts while at the surface.
+    #[default]
+    Glide,
+    /// The mean speed through water over the whole cycle, surface time and inflections
+    /// included: the time-optimal constant heading in a uniform current, holding the track
+    /// over the whole cycle (a larger correction).
+    CycleMean,
 }
 
 fn default_from_dive() -> u32 {
@@ -200,6 +236,7 @@ impl Default for CurrentCompensation {
         Self {
             enabled: true,
             from_dive: default_from_dive(),
+            speed: CompensationSpeed::default(),
         }
     }
 }
@@ -320,6 +357,78 @@ impl MissionPlan {
         toml::to_string_pretty(self).expect("a plan always serialises to TOML")
     }
 
+    /// The segments the plan flies: its own `segments`, or, when it gives none, the ones it
+    /// implies: from `start` (when given, else from the first waypoint) through every waypoint
+    /// in order, with its only navigation and payload profiles. Errors name `segments` (or
+    /// `start`) and say what is missing.
+    pub fn segments_to_fly(&self, origin: &str) -> Result<Vec<Segment>, PlanError> {
+        if !self.segments.is_empty() {
+            return Ok(self.segments.clone());
+        }
+        let err = |field: &str, message: String| PlanError {
+            origin: origin.into(),
+            field: field.into(),
+            message,
+        };
+        if self.waypoints.is_empty() {
+            return Err(err("waypoints", "the plan has no waypoints".into()));
+        }
+        if self.start.is_none() && self.waypoints.len() < 2 {
+            return Err(err(
+                "start",
+                "the plan has one waypoint and no segments, so it flies there from its launch \
+                 position: give start = { lat_deg, lon_deg } (or segments between waypoints)"
+                    .into(),
+            ));
+        }
+        let only = |kind: &str, names: Vec<&str>| -> Result<String, PlanError> {
+            match names.as_slice() {
+                [name] => Ok(name.to_string()),
+                _ => Err(err(
+                    "segments",
+                    format!(
+                        "the plan has no segments, so it flies through its waypoints in order with \
+                         its only {kind} profile, but it has {}: give segments to say which \
+                         profile flies where",
+                        if names.is_empty() {
+                            "none".to_string()
+                        } else {
+                            format!("{} ({})", names.len(), names.join(", "))
+                        }
+                    ),
+                )),
+            }
+        };
+        let navigation = only(
+            "navigation",
+            self.navigation_profiles
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect(),
+        )?;
+        let payload = only(
+            "payload",
+            self.payload_profiles
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect(),
+        )?;
+        let mut stops = Vec::with_capacity(self.waypoints.len() + 1);
+        if self.start.is_some() {
+            stops.push(WaypointRef::Name(START_WAYPOINT.into()));
+        }
+        stops.extend((0..self.waypoints.len()).map(WaypointRef::Index));
+        Ok(stops
+            .windows(2)
+            .map(|w| Segment {
+                from: w[0].clone(),
+                to: w[1].clone(),
+                navigation_profile: navigation.clone(),
+                payload_profile: payload.clone(),
+            })
+            .collect())
+    }
+
     fn waypoint_index(&self, r: &WaypointRef) -> Option<usize> {
         match r {
             WaypointRef::Index(i) => (*i < self.waypoints.len()).then_some(*i),
@@ -340,9 +449,6 @@ impl MissionPlan {
         if self.waypoints.is_empty() {
             return Err(err("waypoints".into(), "the plan has no waypoints".into()));
         }
-        if self.segments.is_empty() {
-            return Err(err("segments".into(), "the plan has no segments".into()));
-        }
         let mut names: Vec<&str> = self
             .waypoints
             .iter()
@@ -356,6 +462,15 @@ impl MissionPlan {
             ));
         }
         for (i, w) in self.waypoints.iter().enumerate() {
+            if w.name.as_deref() == Some(START_WAYPOINT) {
+                return Err(err(
+                    format!("waypoints[{i}].name"),
+                    format!(
+                        "'{START_WAYPOINT}' is reserved for the launch position (a segment may \
+                         fly from = \"{START_WAYPOINT}\"): give this waypoint another name"
+                    ),
+                ));
+            }
             if !w.position().is_valid() || w.lon_deg.abs() > 180.0 {
                 return Err(err(
                     format!("waypoints[{i}]"),
@@ -513,14 +628,50 @@ impl MissionPlan {
                 )),
             }
         };
-        let mut segments = Vec::with_capacity(self.segments.len());
-        for (i, s) in self.segments.iter().enumerate() {
-            let from = self.waypoint_index(&s.from).ok_or_else(|| {
-                err(
-                    format!("segments[{i}].from"),
-                    format!("no waypoint {}", s.from),
-                )
-            })?;
+        let to_fly = self.segments_to_fly(origin)?;
+        // The launch position, when a segment flies from it, is resolved as one more waypoint
+        // after the plan's own.
+        let start_index = self.waypoints.len();
+        let is_start = |r: &WaypointRef| matches!(r, WaypointRef::Name(n) if n == START_WAYPOINT);
+        let mut segments = Vec::with_capacity(to_fly.len());
+        for (i, s) in to_fly.iter().enumerate() {
+            let from = if is_start(&s.from) {
+                if i > 0 {
+                    return Err(err(
+                        format!("segments[{i}].from"),
+                        format!(
+                            "'{START_WAYPOINT}' is the launch position: only the first segment \
+                             can fly from it"
+                        ),
+                    ));
+                }
+                if self.start.is_none() {
+                    return Err(err(
+                        format!("segments[{i}].from"),
+                        format!(
+                            "'{START_WAYPOINT}' is the launch position, but the plan has no \
+                             `start`: give start = {{ lat_deg, lon_deg }}"
+                        ),
+                    ));
+                }
+                start_index
+            } else {
+                self.waypoint_index(&s.from).ok_or_else(|| {
+                    err(
+                        format!("segments[{i}].from"),
+                        format!("no waypoint {}", s.from),
+                    )
+                })?
+            };
+            if is_start(&s.to) {
+                return Err(err(
+                    format!("segments[{i}].to"),
+                    format!(
+                        "'{START_WAYPOINT}' is the launch position, which a segment cannot go \
+                         to: add a waypoint there to come back"
+                    ),
+                ));
+            }
             let to = self
                 .waypoint_index(&s.to)
                 .ok_or_else(|| err(format!("segments[{i}].to"), format!("no waypoint {}", s.to)))?;
@@ -567,24 +718,34 @@ impl MissionPlan {
                 payload,
             });
         }
-        let start = self
-            .start
-            .unwrap_or_else(|| self.waypoints[segments[0].from].position());
+        let mut waypoints: Vec<(GeoPoint, f64)> = self
+            .waypoints
+            .iter()
+            .map(|w| (w.position(), w.validation_distance_m))
+            .collect();
+        let mut waypoint_names: Vec<String> = self
+            .waypoints
+            .iter()
+            .enumerate()
+            .map(|(i, w)| w.name.clone().unwrap_or_else(|| format!("#{i}")))
+            .collect();
+        if let (Some(first), Some(start)) = (segments.first(), self.start) {
+            if first.from == start_index {
+                // Its position passed the `start` check above, the same as a waypoint's. It is
+                // never a target: its validation distance is that of the waypoint it leads to
+                // (checked above too), so every entry has a valid one.
+                waypoints.push((start, waypoints[first.to].1));
+                waypoint_names.push(START_WAYPOINT.into());
+            }
+        }
+        // `segments` is never empty here: `segments_to_fly` gives at least one or an error.
+        let start = self.start.unwrap_or_else(|| waypoints[segments[0].from].0);
         Ok(ResolvedPlan {
             name: self.name.clone(),
             start_time_s: self.start_time.timestamp_millis() as f64 / 1000.0,
             start,
-            waypoints: self
-                .waypoints
-                .iter()
-                .map(|w| (w.position(), w.validation_distance_m))
-                .collect(),
-            waypoint_names: self
-                .waypoints
-                .iter()
-                .enumerate()
-                .map(|(i, w)| w.name.clone().unwrap_or_else(|| format!("#{i}")))
-                .collect(),
+            waypoints,
+            waypoint_names,
             cycle_plans,
             profile_names: self
                 .navigation_profiles
@@ -799,10 +960,49 @@ fn resolve_profile(
     let ascent = vehicle
         .steady_flight(ascent_pitch, GlideDirection::Ascent, targets.1)
         .map_err(|e| f("ascent", e.to_string()))?;
+    // The glides follow their net buoyancy down the dive: a profile set by ballast must still
+    // sink (and climb) at its deepest in the standard ocean.
+    let buoyancy = vehicle.buoyancy_terms();
+    let rho_bottom =
+        crate::env::density::StandardOcean.density_kg_m3(0.0, z_bottom, GeoPoint::new(0.0, 0.0));
+    let depth_offset = buoyancy.depth_offset_cc(z_bottom, rho_bottom);
+    for (field, target, direction) in [
+        ("descent_ballast_cc", targets.0, GlideDirection::Descent),
+        ("ascent_ballast_cc", targets.1, GlideDirection::Ascent),
+    ] {
+        if let VerticalTarget::Ballast { cc } = target {
+            let trim = buoyancy.trim_for(direction);
+            let net = cc + trim + depth_offset;
+            if net * -direction.depth_sign() <= 0.0 {
+                return Err(f(
+                    field,
+                    format!(
+                        "at {z_bottom} m this ballast leaves the glider {net:+.0} cc buoyant (trim {trim:+.0} cc, {depth_offset:+.0} cc from depth and density): it would no longer {}",
+                        if direction == GlideDirection::Descent {
+                            "sink"
+                        } else {
+                            "climb"
+                        }
+                    ),
+                ));
+            }
+        }
+    }
     Ok(CyclePlan {
         transitions: vehicle.transitions(&descent, &ascent),
+        descent_law: GlideLaw::through(
+            &descent,
+            descent.ballast_cc + buoyancy.trim_for(GlideDirection::Descent),
+        ),
+        ascent_law: GlideLaw::through(
+            &ascent,
+            ascent.ballast_cc + buoyancy.trim_for(GlideDirection::Ascent),
+        ),
         descent,
         ascent,
+        descent_target: targets.0,
+        ascent_target: targets.1,
+        buoyancy,
         z_top_m: z_top,
         z_bottom_m: z_bottom,
         z_surface_m: p.z_surface_m,
@@ -827,7 +1027,8 @@ pub struct ResolvedPlan {
     pub name: String,
     pub start_time_s: f64,
     pub start: GeoPoint,
-    /// Position and validation distance (m).
+    /// Position and validation distance (m), in the plan's order; when the first segment flies
+    /// from the launch position, that position comes last, named `start` (it is never a target).
     pub waypoints: Vec<(GeoPoint, f64)>,
     pub waypoint_names: Vec<String>,
     pub cycle_plans: Vec<CyclePlan>,
@@ -845,6 +1046,37 @@ pub struct ResolvedPlan {
 }
 
 impl ResolvedPlan {
+    /// The same plan flown by a glider with other buoyancy terms (a trim learned at sea).
+    pub fn with_buoyancy(
+        &self,
+        vehicle: &dyn Vehicle,
+        terms: crate::vehicle::BuoyancyTerms,
+    ) -> ResolvedPlan {
+        let mut plan = self.clone();
+        for c in &mut plan.cycle_plans {
+            *c = c.with_buoyancy(vehicle, terms);
+        }
+        plan
+    }
+
+    /// The same plan with the surface ballast the glider's logs show (a mission's own setting).
+    pub fn with_surface_ballast(&self, surface_ballast_cc: f64) -> ResolvedPlan {
+        let mut plan = self.clone();
+        for c in &mut plan.cycle_plans {
+            *c = c.with_surface_ballast(surface_ballast_cc);
+        }
+        plan
+    }
+
+    /// The same plan with every profile's surface time set (as the glider's logs show it).
+    pub fn with_surface_time(&self, surface_time_s: f64) -> ResolvedPlan {
+        let mut plan = self.clone();
+        for c in &mut plan.cycle_plans {
+            c.surface_time_s = surface_time_s;
+        }
+        plan
+    }
+
     /// The same plan with every payload power multiplied by `factor` (the observed
     /// consumption of a glider in operation against the model's).
     pub fn with_payload_power_scaled(&self, factor: f64) -> ResolvedPlan {
@@ -861,6 +1093,195 @@ impl ResolvedPlan {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vehicle::seaexplorer::SeaExplorer;
+
+    /// Nice → Calvi with its segments taken away: Calvi alone, launched off Nice.
+    fn to_calvi_from_launch() -> MissionPlan {
+        let mut plan = crate::scenarios::nice_calvi();
+        let nice = plan.waypoints.remove(0);
+        plan.start = Some(nice.position());
+        plan.segments.clear();
+        plan
+    }
+
+    fn refused(plan: &MissionPlan) -> PlanError {
+        plan.validate(&SeaExplorer::default_config(), "test")
+            .expect_err("the plan should be refused")
+    }
+
+    fn segment(from: WaypointRef, to: WaypointRef) -> Segment {
+        Segment {
+            from,
+            to,
+            navigation_profile: "deep".into(),
+            payload_profile: "science".into(),
+        }
+    }
+
+    fn name(n: &str) -> WaypointRef {
+        WaypointRef::Name(n.into())
+    }
+
+    #[test]
+    fn a_single_waypoint_flies_from_the_launch_position() {
+        let plan = to_calvi_from_launch();
+        let r = plan
+            .validate(&SeaExplorer::default_config(), "test")
+            .unwrap();
+        let launch = plan.start.unwrap();
+        assert_eq!(r.start, launch);
+        assert_eq!(r.waypoint_names, vec!["Calvi", START_WAYPOINT]);
+        assert_eq!(
+            r.waypoints[1],
+            (launch, plan.waypoints[0].validation_distance_m)
+        );
+        assert_eq!(
+            r.segments,
+            vec![ResolvedSegment {
+                from: 1,
+                to: 0,
+                navigation: 0,
+                payload: 0
+            }]
+        );
+    }
+
+    #[test]
+    fn without_segments_the_plan_flies_every_waypoint_in_order() {
+        // With a start: start → Nice → Calvi.
+        let mut plan = crate::scenarios::nice_calvi();
+        plan.segments.clear();
+        plan.start = Some(GeoPoint::new(43.65, 7.30));
+        let r = plan
+            .validate(&SeaExplorer::default_config(), "test")
+            .unwrap();
+        let pairs: Vec<(usize, usize)> = r.segments.iter().map(|s| (s.from, s.to)).collect();
+        assert_eq!(pairs, vec![(2, 0), (0, 1)]);
+        assert_eq!(r.waypoint_names[2], START_WAYPOINT);
+        // Without: Nice → Calvi from Nice, as a plan with that one segment, and no start entry.
+        plan.start = None;
+        let r = plan
+            .validate(&SeaExplorer::default_config(), "test")
+            .unwrap();
+        let explicit = crate::scenarios::nice_calvi()
+            .validate(&SeaExplorer::default_config(), "test")
+            .unwrap();
+        assert_eq!(r, explicit);
+        assert_eq!(r.waypoints.len(), 2);
+    }
+
+    #[test]
+    fn a_plan_without_segments_parses_and_keeps_the_omission() {
+        let text = crate::scenarios::NICE_CALVI_TOML;
+        let cut = &text[..text.find("[[segments]]").unwrap()];
+        let plan = MissionPlan::parse(cut, PlanFormat::Toml, "cut.toml").unwrap();
+        assert!(plan.segments.is_empty());
+        assert_eq!(
+            plan.segments_to_fly("cut.toml").unwrap(),
+            vec![segment(WaypointRef::Index(0), WaypointRef::Index(1))]
+        );
+        let again = MissionPlan::parse(&plan.to_toml(), PlanFormat::Toml, "again.toml").unwrap();
+        assert_eq!(again, plan);
+    }
+
+    #[test]
+    fn implied_segments_need_a_start_or_two_waypoints_and_one_profile_of_each() {
+        let mut plan = to_calvi_from_launch();
+        plan.start = None;
+        let e = refused(&plan);
+        assert_eq!(e.field, "start");
+        assert!(e.message.contains("give start"), "{e}");
+
+        let mut plan = to_calvi_from_launch();
+        let mut shallow = plan.navigation_profiles[0].clone();
+        shallow.name = "shallow".into();
+        plan.navigation_profiles.push(shallow);
+        let e = refused(&plan);
+        assert_eq!(e.field, "segments");
+        assert!(
+            e.message.contains("navigation") && e.message.contains("deep, shallow"),
+            "{e}"
+        );
+
+        let mut plan = to_calvi_from_launch();
+        plan.payload_profiles.clear();
+        let e = refused(&plan);
+        assert_eq!(e.field, "segments");
+        assert!(
+            e.message.contains("payload profile, but it has none"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_segment_may_fly_from_start_first_only() {
+        let mut plan = crate::scenarios::nice_calvi();
+        plan.start = Some(GeoPoint::new(43.65, 7.30));
+        plan.segments = vec![
+            segment(name(START_WAYPOINT), name("Nice")),
+            segment(name("Nice"), name("Calvi")),
+        ];
+        let r = plan
+            .validate(&SeaExplorer::default_config(), "test")
+            .unwrap();
+        assert_eq!((r.segments[0].from, r.segments[0].to), (2, 0));
+        assert_eq!(r.waypoints[2].0, plan.start.unwrap());
+
+        // Later than first: refused, naming the segment.
+        let mut later = plan.clone();
+        later.segments = vec![
+            segment(name("Nice"), name("Calvi")),
+            segment(name(START_WAYPOINT), name("Nice")),
+        ];
+        let e = refused(&later);
+        assert_eq!(e.field, "segments[1].from");
+        assert!(e.message.contains("first segment"), "{e}");
+
+        // Without a start.
+        let mut no_start = plan.clone();
+        no_start.start = None;
+        let e = refused(&no_start);
+        assert_eq!(e.field, "segments[0].from");
+        assert!(e.message.contains("give start"), "{e}");
+
+        // As a destination.
+        let mut back = plan.clone();
+        back.segments
+            .push(segment(name("Calvi"), name(START_WAYPOINT)));
+        let e = refused(&back);
+        assert_eq!(e.field, "segments[2].to");
+
+        // A start that is not a position.
+        let mut bad = plan.clone();
+        bad.start = Some(GeoPoint::new(91.0, 7.3));
+        assert_eq!(refused(&bad).field, "start");
+
+        // The chaining check still holds after a start segment.
+        let mut broken = plan.clone();
+        broken.segments[1] = segment(name("Calvi"), name("Nice"));
+        assert_eq!(refused(&broken).field, "segments[1].from");
+    }
+
+    #[test]
+    fn start_is_a_reserved_waypoint_name() {
+        let mut plan = crate::scenarios::nice_calvi();
+        plan.waypoints[1].name = Some(START_WAYPOINT.into());
+        plan.segments[0].to = name(START_WAYPOINT);
+        let e = refused(&plan);
+        assert_eq!(e.field, "waypoints[1].name");
+        assert!(e.message.contains("reserved"), "{e}");
+    }
+
+    #[test]
+    fn a_start_that_no_segment_uses_adds_no_waypoint() {
+        let mut plan = crate::scenarios::nice_calvi();
+        plan.start = Some(GeoPoint::new(43.65, 7.30));
+        let r = plan
+            .validate(&SeaExplorer::default_config(), "test")
+            .unwrap();
+        assert_eq!(r.waypoints.len(), 2);
+        assert_eq!(r.start, plan.start.unwrap());
+    }
 
     #[test]
     fn saw_profiles_parse() {

@@ -16,6 +16,8 @@ pub struct ServiceConfig {
     pub database_url: String,
     /// Largest request body accepted, bytes.
     pub max_body_bytes: usize,
+    /// Largest telemetry file accepted, bytes (full-rate payload logs reach megabytes).
+    pub max_telemetry_bytes: usize,
     /// A request still running after this long is answered 503, s.
     pub request_timeout_s: f64,
     /// How often idle servers look for queued jobs, s.
@@ -36,6 +38,20 @@ pub struct ServiceConfig {
     pub forecast_threads: usize,
     /// Run queued jobs and the periodic replan on this server (`false`: an API-only server).
     pub run_jobs: bool,
+    /// Spread of the consumption factor before any battery reading (the factor starts at 1).
+    pub consumption_factor_sigma: f64,
+    /// Spread of the charge at launch, percent of the pack.
+    pub initial_charge_sigma_percent: f64,
+    /// Spread of the current field's mean error, m/s.
+    pub current_mean_sigma_mps: f64,
+    /// Expected strength of each tidal constituent (M2, K1), m/s.
+    pub tide_sigma_mps: f64,
+    /// Noise of one cycle's current estimate, m/s.
+    pub current_noise_mps: f64,
+    /// How long an old cycle's current keeps its weight (falls by e), h.
+    pub current_memory_h: f64,
+    /// Spread of the glider's trim before its dives are seen, cc.
+    pub trim_sigma_cc: f64,
 }
 
 impl Default for ServiceConfig {
@@ -44,6 +60,7 @@ impl Default for ServiceConfig {
             listen: "127.0.0.1:8080".into(),
             database_url: "sqlite:glidepath.db".into(),
             max_body_bytes: 1 << 20,
+            max_telemetry_bytes: 32 << 20,
             request_timeout_s: 30.0,
             job_poll_interval_s: 1.0,
             replan_interval_s: 6.0 * 3600.0,
@@ -54,15 +71,23 @@ impl Default for ServiceConfig {
             log_level: "info".into(),
             forecast_threads: 0,
             run_jobs: true,
+            consumption_factor_sigma: 0.25,
+            initial_charge_sigma_percent: 5.0,
+            current_mean_sigma_mps: 0.2,
+            tide_sigma_mps: 0.15,
+            current_noise_mps: 0.04,
+            current_memory_h: 72.0,
+            trim_sigma_cc: 150.0,
         }
     }
 }
 
 /// The settings, as `GLIDEPATH_<KEY>` reads them.
-const KEYS: [&str; 13] = [
+const KEYS: [&str; 21] = [
     "listen",
     "database_url",
     "max_body_bytes",
+    "max_telemetry_bytes",
     "request_timeout_s",
     "job_poll_interval_s",
     "replan_interval_s",
@@ -73,6 +98,13 @@ const KEYS: [&str; 13] = [
     "log_level",
     "forecast_threads",
     "run_jobs",
+    "consumption_factor_sigma",
+    "initial_charge_sigma_percent",
+    "current_mean_sigma_mps",
+    "tide_sigma_mps",
+    "current_noise_mps",
+    "current_memory_h",
+    "trim_sigma_cc",
 ];
 
 #[derive(Debug, thiserror::Error)]
@@ -118,10 +150,26 @@ impl ServiceConfig {
         positive("job_poll_interval_s", self.job_poll_interval_s)?;
         positive("job_timeout_s", self.job_timeout_s)?;
         positive("max_ground_speed_mps", self.max_ground_speed_mps)?;
+        positive("consumption_factor_sigma", self.consumption_factor_sigma)?;
+        positive(
+            "initial_charge_sigma_percent",
+            self.initial_charge_sigma_percent,
+        )?;
+        positive("current_mean_sigma_mps", self.current_mean_sigma_mps)?;
+        positive("tide_sigma_mps", self.tide_sigma_mps)?;
+        positive("current_noise_mps", self.current_noise_mps)?;
+        positive("current_memory_h", self.current_memory_h)?;
+        positive("trim_sigma_cc", self.trim_sigma_cc)?;
         if !(self.replan_interval_s.is_finite() && self.replan_interval_s >= 0.0) {
             return Err(ConfigError(format!(
                 "`replan_interval_s` must be zero or positive, got {}",
                 self.replan_interval_s
+            )));
+        }
+        if self.max_telemetry_bytes < 1024 {
+            return Err(ConfigError(format!(
+                "`max_telemetry_bytes` must be at least 1024, got {}",
+                self.max_telemetry_bytes
             )));
         }
         if self.max_body_bytes < 1024 {
@@ -137,6 +185,33 @@ impl ServiceConfig {
             )));
         }
         Ok(())
+    }
+}
+
+impl ServiceConfig {
+    /// The internal model's priors as configured.
+    pub fn model_priors(&self) -> crate::supervision::ModelPriors {
+        use crate::supervision::{BuoyancyPrior, ConsumptionPrior, CurrentPrior, ModelPriors};
+        ModelPriors {
+            consumption: ConsumptionPrior {
+                factor_sigma: self.consumption_factor_sigma,
+                initial_charge_sigma_percent: self.initial_charge_sigma_percent,
+            },
+            current: CurrentPrior {
+                mean_sigma_mps: self.current_mean_sigma_mps,
+                tide_sigma_mps: self.tide_sigma_mps,
+                noise_mps: self.current_noise_mps,
+                memory_s: self.current_memory_h * 3600.0,
+            },
+            buoyancy: BuoyancyPrior {
+                trim_sigma_cc: self.trim_sigma_cc,
+                ..BuoyancyPrior::default()
+            },
+            limits: crate::supervision::judge::JudgeLimits {
+                max_ground_speed_mps: self.max_ground_speed_mps,
+                ..Default::default()
+            },
+        }
     }
 }
 

@@ -20,9 +20,10 @@ use crate::store::forecasts::ForecastRow;
 use crate::store::gliders::GliderRow;
 use crate::store::missions::MissionRow;
 use crate::store::{from_json, new_id, to_json};
+use crate::supervision::trim::BuoyancyFit;
 use crate::supervision::{
-    CurrentSource, CycleObservation, Fix, ForecastInputs, MissionEnd, ModelState, Steering,
-    Warning, WaypointForecast, forecast,
+    CurrentModelView, CurrentSource, CycleObservation, Fix, ForecastInputs, ForecastStart,
+    MissionEnd, ModelState, PredictedDive, Steering, Warning, WaypointForecast, forecast,
 };
 use crate::vehicle::seaexplorer::SeaExplorer;
 use serde::{Deserialize, Serialize};
@@ -66,6 +67,8 @@ pub struct LastCycleView {
     /// Energy the uncorrected model predicted for it, Wh.
     pub energy_predicted_wh: Option<f64>,
     pub waypoints_passed: usize,
+    /// Why the glider's dead-reckoned position was set aside (the model dead-reckoned itself).
+    pub dead_reckoning_rejected: Option<String>,
 }
 
 impl From<CycleObservation> for LastCycleView {
@@ -82,17 +85,22 @@ impl From<CycleObservation> for LastCycleView {
             energy_used_wh: o.energy_used_j.map(|j| j / 3600.0),
             energy_predicted_wh: o.energy_predicted_j.map(|j| j / 3600.0),
             waypoints_passed: o.waypoints_passed,
+            dead_reckoning_rejected: o.dead_reckoning_rejected,
         }
     }
 }
 
-/// The consumption correction: observed over predicted energy.
+/// The consumption correction: the glider's consumption against the model's, estimated from
+/// its battery readings (a Bayesian estimate from the configured factor 1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct EnergyCalibrationView {
     pub factor: f64,
-    /// Standard error of the factor (after two cycles).
+    /// One standard deviation of the factor.
     pub sigma: Option<f64>,
+    /// Cycles whose predicted consumption the readings were compared with.
     pub cycles: u32,
+    /// Battery readings taken in.
+    pub readings: u32,
 }
 
 /// The waypoint the glider heads for.
@@ -142,12 +150,24 @@ pub struct ForecastView {
     pub target_waypoint: Option<TargetView>,
     /// Bearing, heading to steer and the compensation alone; absent once the plan is done.
     pub steering: Option<Steering>,
-    /// The current used for steering (smoothed over the last cycles).
+    /// Where the forecast starts: the fix, or (from a telemetry file) the end of the dive
+    /// logged after it, dead-reckoned.
+    pub start: ForecastStart,
+    /// The current the heading compensates over the next cycle (field, mean correction and
+    /// predicted tide).
     pub current_estimate: Option<CurrentView>,
+    /// Which current the model uses, and why: the mean correction of the field and the tides.
+    pub current_model: CurrentModelView,
     pub last_cycle: Option<LastCycleView>,
-    /// What the internal model adds to the current field.
+    /// What the internal model adds to the current field for the rest of the mission.
     pub field_correction: CurrentView,
     pub energy_calibration: EnergyCalibrationView,
+    /// The trim and buoyancy terms learned from the glider's logged dives, when there are any.
+    pub buoyancy: Option<BuoyancyFit>,
+    /// Time at the surface the forecast flies with, s (the logs' median once they show it).
+    pub surface_time_s: f64,
+    /// The next dive as the model expects the glider to fly it.
+    pub next_dive: Option<PredictedDive>,
     /// Every waypoint still ahead, with the forecast arrival and battery.
     pub waypoints: Vec<WaypointForecast>,
     pub end: EndView,
@@ -485,14 +505,20 @@ impl AppState {
             surfacing_id: surfacing_id.clone(),
             target_waypoint,
             steering: result.steering,
+            start: result.from.clone(),
             current_estimate: result.current_estimate.map(CurrentView::from),
+            current_model: result.current_model.clone(),
             last_cycle,
             field_correction: result.field_correction.into(),
             energy_calibration: EnergyCalibrationView {
                 factor: result.energy_factor,
                 sigma: result.energy_factor_sigma,
                 cycles: result.energy_cycles,
+                readings: result.energy_readings,
             },
+            buoyancy: result.buoyancy,
+            surface_time_s: result.surface_time_s,
+            next_dive: result.next_dive,
             waypoints: result.waypoints,
             end: EndView {
                 time: rfc3339(result.end.time_s),
@@ -589,6 +615,36 @@ impl AppState {
         trigger: &str,
         job_id: Option<String>,
     ) -> ApiResult<Option<StoredForecast>> {
+        self.replan_with(mission_id, trigger, job_id, &|_| {}).await
+    }
+
+    /// Changes the mission's model (what a telemetry file taught it) and forecasts again; the
+    /// mission must be flown and have a forecast (it has one from its start).
+    pub async fn update_model(
+        &self,
+        mission_id: &str,
+        trigger: &str,
+        change: impl Fn(&mut ModelState) + Send + Sync,
+    ) -> ApiResult<StoredForecast> {
+        // One change of a mission's model at a time on this server, like surfacings.
+        let lock = self.engine.mission_lock(mission_id);
+        let _guard = lock.lock().await;
+        self.replan_with(mission_id, trigger, None, &change)
+            .await?
+            .ok_or_else(|| {
+                Problem::conflict(format!(
+                    "mission {mission_id} is not being flown (or has no forecast yet): it takes no telemetry"
+                ))
+            })
+    }
+
+    async fn replan_with(
+        &self,
+        mission_id: &str,
+        trigger: &str,
+        job_id: Option<String>,
+        change: &(dyn Fn(&mut ModelState) + Send + Sync),
+    ) -> ApiResult<Option<StoredForecast>> {
         for _ in 0..5 {
             let Some(mission) = self.store.mission(mission_id).await? else {
                 return Err(Problem::not_found(format!("no mission {mission_id}")));
@@ -603,6 +659,7 @@ impl AppState {
             };
             let mut model = latest.model.clone();
             model.next_cycle = None;
+            change(&mut model);
             // The last cycle's observation has not changed.
             let last_cycle = latest.view.last_cycle.clone();
             let (stored, row) = self

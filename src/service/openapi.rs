@@ -1,7 +1,7 @@
 //! The OpenAPI document, generated from the handlers' annotations (utoipa). `openapi.yaml` at
 //! the repository root is this document; a test fails when they differ.
 
-use super::api::{datasets, gliders, missions, simulations, surfacings, tokens};
+use super::api::{datasets, gliders, missions, simulations, surfacings, telemetry, tokens};
 use utoipa::OpenApi;
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
 
@@ -15,7 +15,7 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
     paths(
         tokens::create, tokens::list, tokens::revoke,
         gliders::register, gliders::list, gliders::get,
-        surfacings::post, surfacings::list,
+        surfacings::post, surfacings::list, telemetry::post,
         missions::create, missions::list, missions::get, missions::assign, missions::start,
         missions::pause, missions::end, missions::amend, missions::plans, missions::plan,
         missions::events, missions::forecast, missions::forecasts, missions::track,

@@ -15,6 +15,7 @@ pub mod gliders;
 pub mod jobs;
 pub mod missions;
 pub mod surfacings;
+pub mod telemetry;
 pub mod tokens;
 
 use sqlx::postgres::{PgPool, PgPoolOptions};

@@ -1,24 +1,34 @@
-//! A vehicle whose consumption is scaled by what the real glider was seen to use.
+//! A vehicle as the real glider was seen to behave: its consumption scaled by what it was seen
+//! to use, and (from its telemetry) its glides as it flew them.
 //!
 //! The supervision service compares the battery a glider reports with what the model predicted
-//! over the same cycles; the ratio becomes this factor, so the forecast of the rest of the
-//! mission uses the glider's own appetite rather than the datasheet's.
+//! over the same cycles; the ratio becomes the consumption factor, so the forecast of the rest
+//! of the mission uses the glider's own appetite rather than the datasheet's. Its logged dives
+//! give how fast it really glides at each depth, which the forecast flies.
 
 use super::{
     Activity, FlightError, FlightSolution, GlideDirection, NavigationPower, TransitionDurations,
     Vehicle, VerticalTarget,
 };
 use crate::vehicle::energy::{BatteryPack, Sensor};
+use crate::vehicle::telemetry::{LoggedGlide, LoggedGlides};
 
 /// `inner`, with every navigation power multiplied by `factor` (the payload's sensor powers
 /// are resolved into the plan, so [`crate::mission::ResolvedPlan::with_payload_power_scaled`]
-/// scales those).
-pub struct ConsumptionScaled<'a> {
+/// scales those), and the glides logged in its recent dives when there are any.
+pub struct AsObserved<'a> {
     pub inner: &'a dyn Vehicle,
     pub factor: f64,
+    pub glides: Option<&'a LoggedGlides>,
 }
 
-impl Vehicle for ConsumptionScaled<'_> {
+impl Vehicle for AsObserved<'_> {
+    fn logged_glide(&self, direction: GlideDirection, depth_m: f64) -> Option<LoggedGlide> {
+        self.glides
+            .and_then(|g| g.at(direction, depth_m))
+            .or_else(|| self.inner.logged_glide(direction, depth_m))
+    }
+
     fn model_name(&self) -> &str {
         self.inner.model_name()
     }
@@ -30,6 +40,30 @@ impl Vehicle for ConsumptionScaled<'_> {
         target: VerticalTarget,
     ) -> Result<FlightSolution, FlightError> {
         self.inner.steady_flight(pitch_deg, direction, target)
+    }
+
+    fn horizontal_speed_of_glide_mps(
+        &self,
+        pitch_deg: f64,
+        direction: GlideDirection,
+        vertical_speed_mps: f64,
+    ) -> Option<f64> {
+        self.inner
+            .horizontal_speed_of_glide_mps(pitch_deg, direction, vertical_speed_mps)
+    }
+
+    fn net_buoyancy_of_glide_cc(
+        &self,
+        pitch_deg: f64,
+        direction: GlideDirection,
+        vertical_speed_mps: f64,
+    ) -> Option<f64> {
+        self.inner
+            .net_buoyancy_of_glide_cc(pitch_deg, direction, vertical_speed_mps)
+    }
+
+    fn buoyancy_terms(&self) -> crate::vehicle::BuoyancyTerms {
+        self.inner.buoyancy_terms()
     }
 
     fn transitions(

@@ -1,6 +1,7 @@
 //! Energy stores and consumers shared by all vehicles: battery packs and payload sensors.
 
 use super::Phase;
+use super::soc::{ChargeReading, VoltageCurve};
 use serde::{Deserialize, Serialize};
 
 /// A battery pack a vehicle can carry.
@@ -16,11 +17,20 @@ pub struct BatteryPack {
     /// Where the figure comes from.
     #[serde(default)]
     pub source: String,
+    /// State of charge against voltage, for gliders that report only their voltage.
+    #[serde(default)]
+    pub voltage_curve: Option<VoltageCurve>,
 }
 
 impl BatteryPack {
     pub fn energy_j(&self) -> f64 {
         self.energy_wh * 3600.0
+    }
+
+    /// The charge a voltage reading stands for, with its uncertainty; `None` when the pack has
+    /// no voltage curve or the voltage is not a number.
+    pub fn charge_from_voltage(&self, voltage_v: f64) -> Option<ChargeReading> {
+        self.voltage_curve.as_ref()?.charge_at(voltage_v)
     }
 }
 

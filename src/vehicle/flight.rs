@@ -10,6 +10,95 @@ use serde::{Deserialize, Serialize};
 
 pub const GRAVITY_MPS2: f64 = 9.81;
 
+/// Density at which a vehicle's trim is stated, kg/m³.
+pub const REFERENCE_DENSITY_KG_M3: f64 = 1025.0;
+
+/// The glider's net buoyancy beyond its ballast command:
+/// `offset = trim + K · (ρ − 1025) + c_z · depth`, cc. The trim is the net buoyancy at zero
+/// ballast at the surface in water of 1025 kg/m³; `K` (the hull volume over ρ) is the buoyancy
+/// gained per kg/m³ of denser water; `c_z` the change with depth from the hull's compression
+/// (negative: the hull loses volume). `glidepath calibrate` fits all three to real dives. A
+/// trim learned at sea may differ between ascents and descents (`ascent_trim_offset_cc`): it
+/// then also carries the flight model's error in each direction and how far the ballast
+/// regulation stops from its command.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct BuoyancyTerms {
+    pub trim_cc: f64,
+    #[serde(default)]
+    pub density_cc_per_kg_m3: f64,
+    #[serde(default)]
+    pub depth_cc_per_m: f64,
+    /// The ascents' trim less the descents' (`trim_cc`), cc.
+    #[serde(default)]
+    pub ascent_trim_offset_cc: f64,
+}
+
+impl BuoyancyTerms {
+    /// The trim of glides in one direction, cc.
+    pub fn trim_for(&self, direction: GlideDirection) -> f64 {
+        match direction {
+            GlideDirection::Descent => self.trim_cc,
+            GlideDirection::Ascent => self.trim_cc + self.ascent_trim_offset_cc,
+        }
+    }
+
+    /// What depth and density add to the trim, cc.
+    pub fn depth_offset_cc(&self, depth_m: f64, density_kg_m3: f64) -> f64 {
+        self.density_cc_per_kg_m3 * (density_kg_m3 - REFERENCE_DENSITY_KG_M3)
+            + self.depth_cc_per_m * depth_m
+    }
+
+    /// Net buoyancy beyond the ballast of a glide in one direction at a depth and in-situ
+    /// density, cc.
+    pub fn offset_cc(&self, direction: GlideDirection, depth_m: f64, density_kg_m3: f64) -> f64 {
+        self.trim_for(direction) + self.depth_offset_cc(depth_m, density_kg_m3)
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.trim_cc.is_finite()
+            && self.density_cc_per_kg_m3.is_finite()
+            && self.depth_cc_per_m.is_finite()
+            && self.ascent_trim_offset_cc.is_finite()
+    }
+}
+
+/// How a glide's speeds follow its net buoyancy at a fixed pitch. With quadratic drag and an
+/// angle of attack set by the pitch alone, the speed through water grows as the square root
+/// of the net buoyancy (`½ ρ S U² C_D = g ρ V_net sin γ`), along a fixed glide angle. Built
+/// from one solved glide, it gives the glide for any other net buoyancy at that pitch: the
+/// deeper, denser water of a dive, or an inflection while the oil moves.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GlideLaw {
+    /// U² per cc of net buoyancy, m²/s².
+    pub speed2_per_cc: f64,
+    pub sin_glide: f64,
+    pub cos_glide: f64,
+}
+
+impl GlideLaw {
+    /// The law through a solved glide that holds at `net_cc` of net buoyancy (its magnitude is
+    /// used). A glide of no buoyancy gives a law of no speed.
+    pub fn through(solution: &FlightSolution, net_cc: f64) -> Self {
+        let gamma = solution.glide_angle_deg.to_radians();
+        let net = net_cc.abs();
+        Self {
+            speed2_per_cc: if net > 0.0 {
+                solution.speed_mps.powi(2) / net
+            } else {
+                0.0
+            },
+            sin_glide: gamma.sin(),
+            cos_glide: gamma.cos(),
+        }
+    }
+
+    /// Horizontal and vertical speed (magnitudes, m/s) at a net buoyancy magnitude (cc).
+    pub fn speeds_mps(&self, net_cc: f64) -> (f64, f64) {
+        let u = (self.speed2_per_cc * net_cc.max(0.0)).sqrt();
+        (u * self.cos_glide, u * self.sin_glide)
+    }
+}
+
 /// Whether the glider is going down or up.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -118,9 +207,16 @@ pub struct SteadyGlideModel {
     pub drag_coefficient_1_per_rad2: f64,
     /// Total lift slope (hull plus wings), per rad.
     pub lift_slope_per_rad: f64,
-    /// Net buoyancy at a zero ballast command, cc (positive: the glider floats at zero).
+    /// Net buoyancy at a zero ballast command, cc (positive: the glider floats at zero), at
+    /// the surface in water of [`REFERENCE_DENSITY_KG_M3`].
     #[serde(default)]
     pub trim_cc: f64,
+    /// Buoyancy gained per kg/m³ of denser water, cc (the hull volume over ρ).
+    #[serde(default)]
+    pub density_cc_per_kg_m3: f64,
+    /// Buoyancy change with depth from the hull's compression, cc/m.
+    #[serde(default)]
+    pub depth_cc_per_m: f64,
     /// Largest ballast command magnitude, cc.
     pub ballast_limit_cc: f64,
 }
@@ -136,6 +232,8 @@ impl SteadyGlideModel {
             drag_coefficient_1_per_rad2: 10.49,
             lift_slope_per_rad: 3.8 + 3.734,
             trim_cc: 0.0,
+            density_cc_per_kg_m3: 0.0,
+            depth_cc_per_m: 0.0,
             ballast_limit_cc: 1000.0,
         }
     }
@@ -178,6 +276,16 @@ impl SteadyGlideModel {
 
     fn drag_factor(&self, alpha: f64) -> f64 {
         self.drag_coefficient_0 + self.drag_coefficient_1_per_rad2 * alpha * alpha
+    }
+
+    /// The buoyancy terms of this model.
+    pub fn buoyancy_terms(&self) -> BuoyancyTerms {
+        BuoyancyTerms {
+            trim_cc: self.trim_cc,
+            density_cc_per_kg_m3: self.density_cc_per_kg_m3,
+            depth_cc_per_m: self.depth_cc_per_m,
+            ascent_trim_offset_cc: 0.0,
+        }
     }
 }
 

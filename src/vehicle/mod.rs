@@ -9,9 +9,14 @@ pub mod calibrated;
 pub mod energy;
 pub mod flight;
 pub mod seaexplorer;
+pub mod soc;
+pub mod telemetry;
 
 pub use energy::{ActivePhases, BatteryPack, Sensor};
-pub use flight::{FlightError, FlightModel, FlightSolution, GlideDirection, VerticalTarget};
+pub use flight::{
+    BuoyancyTerms, FlightError, FlightModel, FlightSolution, GlideDirection, GlideLaw,
+    VerticalTarget,
+};
 
 use serde::{Deserialize, Serialize};
 
@@ -91,8 +96,13 @@ pub struct TransitionDurations {
     /// 118: dive setting to the climb setting, pumping at depth.
     pub inflect_up_s: f64,
     pub inflect_up_pump_s: f64,
-    /// 115: climb setting to the surface setting (the phase also lasts until the surface).
+    /// 115: climb setting to the surface setting, pumping.
     pub surfacing_pump_s: f64,
+    /// 115: the whole phase (pumping, then pitching nose down to raise the mast), during
+    /// which the glider rises from the surfacing depth to the surface.
+    pub surfacing_s: f64,
+    /// Ballast at the surface, cc: where the first inflection starts and 115 ends.
+    pub surface_ballast_cc: f64,
 }
 
 /// Instantaneous power drawn by the vehicle's own systems (not the science payload), W.
@@ -148,6 +158,61 @@ pub trait Vehicle: Send + Sync {
         direction: GlideDirection,
         target: VerticalTarget,
     ) -> Result<FlightSolution, FlightError>;
+
+    /// Horizontal speed through water of a glide logged at a pitch and vertical speed, m/s:
+    /// what dead reckoning from a real dive needs. The glider flew it, so no ballast limit
+    /// applies. `None` where the model has no steady glide.
+    fn horizontal_speed_of_glide_mps(
+        &self,
+        pitch_deg: f64,
+        direction: GlideDirection,
+        vertical_speed_mps: f64,
+    ) -> Option<f64> {
+        self.steady_flight(
+            pitch_deg,
+            direction,
+            VerticalTarget::VerticalSpeed {
+                mps: vertical_speed_mps,
+            },
+        )
+        .ok()
+        .map(|s| s.horizontal_speed_mps)
+    }
+
+    /// The net buoyancy (cc, signed: negative sinks) a glide logged at a pitch and vertical
+    /// speed needed: what the trim is learned from. `None` where the model has no steady glide.
+    fn net_buoyancy_of_glide_cc(
+        &self,
+        pitch_deg: f64,
+        direction: GlideDirection,
+        vertical_speed_mps: f64,
+    ) -> Option<f64> {
+        self.steady_flight(
+            pitch_deg,
+            direction,
+            VerticalTarget::VerticalSpeed {
+                mps: vertical_speed_mps,
+            },
+        )
+        .ok()
+        .map(|s| s.ballast_cc + self.buoyancy_terms().trim_cc)
+    }
+
+    /// How this glider was seen to glide at a depth in its recent dives, if a forecast was told
+    /// (see [`calibrated::AsObserved`]); `None` for a vehicle flown from its model alone.
+    fn logged_glide(
+        &self,
+        _direction: GlideDirection,
+        _depth_m: f64,
+    ) -> Option<telemetry::LoggedGlide> {
+        None
+    }
+
+    /// The vehicle's buoyancy beyond its ballast command (trim, density and depth terms); a
+    /// vehicle whose ballast commands are net buoyancy (a flight table) has none.
+    fn buoyancy_terms(&self) -> BuoyancyTerms {
+        BuoyancyTerms::default()
+    }
 
     /// Transition durations for a descent and ascent solution.
     fn transitions(&self, descent: &FlightSolution, ascent: &FlightSolution)

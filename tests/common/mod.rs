@@ -64,6 +64,7 @@ pub fn transect(distance_m: f64, bearing_deg: f64, radius_m: f64) -> MissionPlan
         current_compensation: CurrentCompensation {
             enabled: true,
             from_dive: 2,
+            speed: Default::default(),
         },
         limits: Limits::default(),
         waypoints: vec![

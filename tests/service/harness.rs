@@ -255,13 +255,14 @@ pub fn truth(
 ) -> glidepath::mission::MissionResult {
     use glidepath::env::Environment;
     use glidepath::env::analytic::{DeepOcean, UniformCurrent};
-    use glidepath::vehicle::calibrated::ConsumptionScaled;
+    use glidepath::vehicle::calibrated::AsObserved;
     use glidepath::vehicle::seaexplorer::SeaExplorer;
     let vehicle = SeaExplorer::default_config();
     let resolved = plan.validate(&vehicle, "truth").unwrap();
-    let scaled = ConsumptionScaled {
+    let scaled = AsObserved {
         inner: &vehicle,
         factor,
+        glides: None,
     };
     let field = UniformCurrent(current);
     glidepath::mission::run_mission(

@@ -11,5 +11,6 @@ mod api;
 mod auth;
 mod internal_model;
 mod jobs;
+mod msn_missions;
 mod resilience;
 mod review_findings;

@@ -1,5 +1,6 @@
-//! `/v1/missions`: plans (the CLI's schema), their life cycle (assign, start, pause, end),
-//! amendments that keep every previous version, and forecasts.
+//! `/v1/missions`: plans (the CLI's schema, or a SeaExplorer `.msn` converted to it), their
+//! life cycle (assign, start, pause, end), amendments that keep every previous version, and
+//! forecasts.
 
 use crate::mission::plan::{NavigationProfile, PayloadProfile, Segment, Waypoint, WaypointRef};
 use crate::mission::{MissionPlan, PlanFormat};
@@ -11,6 +12,7 @@ use crate::service::problem::{ApiResult, Problem};
 use crate::store::missions::{MissionEventRow, MissionRow, PlanVersionRow};
 use crate::store::{from_json, new_id, to_json};
 use crate::supervision::{Fix, ModelState};
+use crate::vehicle::seaexplorer::msn::{MsnError, MsnOptions, MsnPlan, read_msn};
 use axum::Json;
 use axum::extract::State;
 use axum::http::StatusCode;
@@ -27,8 +29,41 @@ pub struct NewMission {
     pub plan: Option<serde_json::Value>,
     /// Or the plan as TOML text, exactly as in a plan file.
     pub plan_toml: Option<String>,
+    /// Or a SeaExplorer mission file (`.msn`) as text, with `msn_options` for what such a file
+    /// does not hold. The mission stores the plan converted from it (the CLI's schema), whose
+    /// segments fly from the launch position (`from = "start"`).
+    pub plan_msn: Option<String>,
+    /// With `plan_msn` only: its launch position (required), time, pack, validation distance and
+    /// surface time.
+    pub msn_options: Option<MsnPlanOptions>,
     /// Glider (id or name) to fly it.
     pub glider: Option<String>,
+}
+
+/// What a SeaExplorer `.msn` does not hold. The payload is the altimeter and radio only; a
+/// mission can add sensors later with an `add_payload_profile` and `set_profiles` amendment.
+#[derive(Debug, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MsnPlanOptions {
+    /// Launch position (required: a `.msn` has none).
+    pub start: Option<LaunchPosition>,
+    /// Launch time, RFC 3339 (default: now).
+    pub start_time: Option<chrono::DateTime<chrono::Utc>>,
+    /// Battery pack of the vehicle configuration (default: the glider's, else the first of the
+    /// configuration). A glider with a pack of its own flies that one, as with every plan.
+    pub battery_pack: Option<String>,
+    /// Validation distance of every waypoint, m (default 500).
+    pub validation_distance_m: Option<f64>,
+    /// Time at the surface after each dive, s (default 600).
+    pub surface_time_s: Option<f64>,
+}
+
+/// A position in degrees.
+#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LaunchPosition {
+    pub lat_deg: f64,
+    pub lon_deg: f64,
 }
 
 #[derive(Debug, Serialize, Deserialize, ToSchema)]
@@ -44,6 +79,10 @@ pub struct MissionView {
     /// The current plan.
     #[schema(value_type = Object)]
     pub plan: serde_json::Value,
+    /// What reading the plan had to say (a `.msn`'s settings that are not applied, the values
+    /// taken from `msn_options`); only in the answer that creates the mission.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 #[derive(Debug, Serialize, Deserialize, ToSchema)]
@@ -154,6 +193,7 @@ fn view(m: MissionRow, plan: &PlanVersionRow) -> ApiResult<MissionView> {
         plan_version: m.plan_version,
         created_at: m.created_at,
         updated_at: m.updated_at,
+        notes: Vec::new(),
     })
 }
 
@@ -196,6 +236,98 @@ pub(crate) fn read_plan(
     }
 }
 
+/// Reads a SeaExplorer `.msn` (`plan_msn`) with its options into a plan, naming `plan_msn` (with
+/// the line) or `msn_options.<field>` at fault. The pack defaults to the glider's, else the
+/// vehicle's first.
+pub(crate) fn read_msn_plan(
+    text: &str,
+    options: MsnPlanOptions,
+    glider: Option<&crate::store::gliders::GliderRow>,
+    vehicle: &crate::vehicle::seaexplorer::SeaExplorer,
+) -> ApiResult<MsnPlan> {
+    use crate::vehicle::Vehicle;
+    let start = options.start.ok_or_else(|| {
+        Problem::invalid(
+            "msn_options.start",
+            "a .msn has no launch position: give msn_options.start = {lat_deg, lon_deg}",
+        )
+    })?;
+    let packs: Vec<&str> = vehicle
+        .battery_packs()
+        .iter()
+        .map(|p| p.name.as_str())
+        .collect();
+    let battery_pack = match options.battery_pack {
+        Some(p) if packs.contains(&p.as_str()) => p,
+        Some(p) => {
+            return Err(Problem::invalid(
+                "msn_options.battery_pack",
+                format!(
+                    "unknown pack `{p}`; the {} has {}",
+                    vehicle.model_name(),
+                    packs.join(", ")
+                ),
+            ));
+        }
+        None => match glider.and_then(|g| g.battery_pack.clone()) {
+            Some(p) => p,
+            None => packs
+                .first()
+                .map(|p| p.to_string())
+                .ok_or_else(|| Problem::invalid("msn_options.battery_pack", "give a pack"))?,
+        },
+    };
+    let mut msn = MsnOptions::new(
+        options.start_time.unwrap_or_else(chrono::Utc::now),
+        crate::geo::GeoPoint::new(start.lat_deg, start.lon_deg),
+        battery_pack,
+    );
+    if let Some(d) = options.validation_distance_m {
+        msn.validation_distance_m = d;
+    }
+    msn.surface_time_s = options.surface_time_s;
+    read_msn(text, "plan_msn", &msn).map_err(|e| match e {
+        MsnError::Line { line, message, .. } => {
+            Problem::invalid("plan_msn", format!("line {line}: {message}"))
+        }
+        MsnError::File { message, .. } => Problem::invalid("plan_msn", message),
+        MsnError::Option {
+            option, message, ..
+        } => Problem::invalid(&format!("msn_options.{option}"), message),
+    })
+}
+
+/// A validation error of a plan converted from `plan_msn`, pointed back at the request: the
+/// options it came from, or the `.msn` line.
+fn msn_problem(problem: Problem, read: &MsnPlan) -> Problem {
+    let Some(field) = problem
+        .field
+        .as_deref()
+        .and_then(|f| f.strip_prefix("plan."))
+        .map(str::to_string)
+    else {
+        return problem;
+    };
+    let option = match field.as_str() {
+        "start" => Some("msn_options.start"),
+        "battery_pack" => Some("msn_options.battery_pack"),
+        f if f.ends_with(".validation_distance_m") => Some("msn_options.validation_distance_m"),
+        f if f.ends_with(".surface_time_s") => Some("msn_options.surface_time_s"),
+        _ => None,
+    };
+    if let Some(option) = option {
+        return Problem::invalid(option, problem.detail);
+    }
+    let detail = match read.source_line(&field) {
+        Some(line) => format!(
+            "line {line} ({field} of the converted plan): {}",
+            problem.detail
+        ),
+        None => format!("{field} of the converted plan: {}", problem.detail),
+    };
+    Problem::invalid("plan_msn", detail)
+}
+
 /// A request's plan (JSON or TOML) and glider, checked against each other.
 pub(crate) async fn checked_plan(
     state: &AppState,
@@ -221,8 +353,45 @@ pub async fn create(
     JsonBody(body): JsonBody<NewMission>,
 ) -> ApiResult<(StatusCode, Json<MissionView>)> {
     caller.require_pilot()?;
-    let (plan, glider) =
-        checked_plan(&state, body.plan, body.plan_toml, body.glider.as_deref()).await?;
+    let (plan, glider, notes) = match (body.plan_msn, body.msn_options) {
+        (None, Some(_)) => {
+            return Err(Problem::invalid(
+                "msn_options",
+                "msn_options go with plan_msn (a SeaExplorer .msn); `plan` and `plan_toml` \
+                 give these values themselves",
+            ));
+        }
+        (None, None) => {
+            if body.plan.is_none() && body.plan_toml.is_none() {
+                return Err(Problem::invalid(
+                    "plan",
+                    "give exactly one of `plan` (JSON), `plan_toml` and `plan_msn` (a SeaExplorer .msn)",
+                ));
+            }
+            let (plan, glider) =
+                checked_plan(&state, body.plan, body.plan_toml, body.glider.as_deref()).await?;
+            (plan, glider, Vec::new())
+        }
+        (Some(text), options) => {
+            if body.plan.is_some() || body.plan_toml.is_some() {
+                return Err(Problem::invalid(
+                    "plan_msn",
+                    "give exactly one of `plan` (JSON), `plan_toml` and `plan_msn`",
+                ));
+            }
+            let glider = named_glider(&state, "glider", body.glider.as_deref()).await?;
+            let vehicle = vehicle_for(glider.as_ref())?;
+            let read = read_msn_plan(
+                &text,
+                options.unwrap_or_default(),
+                glider.as_ref(),
+                &vehicle,
+            )?;
+            resolve_plan(&read.plan, glider.as_ref(), &vehicle)
+                .map_err(|p| msn_problem(p, &read))?;
+            (read.plan, glider, read.notes)
+        }
+    };
     let now = crate::service::now_rfc3339();
     let name = body.name.unwrap_or_else(|| plan.name.clone());
     if name.len() > 200 {
@@ -252,7 +421,9 @@ pub async fn create(
         author: caller.author(),
         created_at: row.created_at.clone(),
     };
-    Ok((StatusCode::CREATED, Json(view(row, &plan_row)?)))
+    let mut created = view(row, &plan_row)?;
+    created.notes = notes;
+    Ok((StatusCode::CREATED, Json(created)))
 }
 
 #[utoipa::path(get, path = "/v1/missions", tag = "missions", security(("bearer" = [])),
@@ -502,6 +673,13 @@ pub fn apply_amendments(
     flown: usize,
 ) -> Result<MissionPlan, Problem> {
     let mut plan = plan.clone();
+    if plan.segments.is_empty() {
+        // A plan that leaves its segments out flies the ones it implies: written out, they can
+        // be amended like any others.
+        plan.segments = plan
+            .segments_to_fly("plan")
+            .map_err(|e| Problem::invalid(&format!("plan.{}", e.field), e.message))?;
+    }
     for (i, op) in operations.iter().enumerate() {
         let field = |name: &str| format!("operations[{i}].{name}");
         let check_segment = |name: &str, k: usize, plan: &MissionPlan| {

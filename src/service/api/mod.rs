@@ -6,13 +6,15 @@ pub mod gliders;
 pub mod missions;
 pub mod simulations;
 pub mod surfacings;
+pub mod telemetry;
 pub mod tokens;
 
 use super::AppState;
 use axum::Router;
 use axum::routing::{get, post};
 
-pub fn routes() -> Router<AppState> {
+/// The `/v1` routes; telemetry files may be larger than other bodies (`telemetry_max_bytes`).
+pub fn routes(telemetry_max_bytes: usize) -> Router<AppState> {
     Router::new()
         .route("/tokens", post(tokens::create).get(tokens::list))
         .route("/tokens/{id}", axum::routing::delete(tokens::revoke))
@@ -21,6 +23,10 @@ pub fn routes() -> Router<AppState> {
         .route(
             "/gliders/{id}/surfacings",
             post(surfacings::post).get(surfacings::list),
+        )
+        .route(
+            "/gliders/{id}/telemetry",
+            post(telemetry::post).layer(axum::extract::DefaultBodyLimit::max(telemetry_max_bytes)),
         )
         .route("/missions", post(missions::create).get(missions::list))
         .route("/missions/{id}", get(missions::get))

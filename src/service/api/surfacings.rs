@@ -2,21 +2,25 @@
 //! steer and the forecast of the rest of its mission.
 //!
 //! A report is identified by what the glider measured (time, fix, dive), so a retransmission
-//! finds the first copy and gets the same answer. A report older than the newest one is stored
-//! in its place in time but does not move the model (its cycle is behind the glider); a fix
-//! implying an impossible speed is stored, flagged and not used. Both are answered with the
-//! forecast in force.
+//! finds the first copy and gets the same answer. Whether a report may move the model is the
+//! internal model's call ([`crate::supervision::judge`]): a late, repeated, implausible or
+//! mistimed report is stored, flagged and answered with the forecast in force. The same path
+//! takes the surfacings that telemetry files carry ([`take_report`]).
 
 use super::{check_position, parse_time};
-use crate::geo::{GeoPoint, distance_m};
+use crate::geo::GeoPoint;
 use crate::service::AppState;
 use crate::service::auth::Caller;
-use crate::service::engine::{ForecastView, LastCycleView, StoredForecast};
+use crate::service::engine::{ForecastView, LastCycleView, MissionContext, StoredForecast};
 use crate::service::extract::{JsonBody, PathId};
 use crate::service::problem::{ApiResult, Problem};
+use crate::store::gliders::GliderRow;
 use crate::store::surfacings::{Recorded, SurfacingRow};
 use crate::store::{from_json, new_id, to_json};
-use crate::supervision::{Fix, ModelState};
+use crate::supervision::judge::{MissionWindow, UsedFix, Verdict, judge_fix};
+use crate::supervision::{EnergyReading, Fix, ModelState};
+use crate::vehicle::Vehicle;
+use crate::vehicle::telemetry::MeasuredDive;
 use axum::Json;
 use axum::extract::State;
 use axum::http::{HeaderMap, HeaderValue, StatusCode};
@@ -57,11 +61,16 @@ pub struct SurfacingBody {
     pub fix_quality: Option<FixQuality>,
     /// Dives completed.
     pub dive: u32,
-    /// Battery left, percent (give this, `energy_used_wh`, or both).
+    /// Battery left, percent (give this, `energy_used_wh` or `voltage_v`).
     pub battery_percent: Option<f64>,
-    /// Energy used from the full pack, Wh (when both are given this wins over
-    /// `battery_percent`).
+    /// The battery gauge's step, percent (0.5, 1, ...); without it, read from the value.
+    pub battery_percent_step: Option<f64>,
+    /// Energy used from the full pack, Wh (wins over `battery_percent` and `voltage_v`).
     pub energy_used_wh: Option<f64>,
+    /// The energy counter's uncertainty, Wh (default 0.1 % of the pack).
+    pub energy_sigma_wh: Option<f64>,
+    /// Battery voltage in a quiet phase (steady glide or at the surface, not while pumping),
+    /// read through the pack's voltage curve when nothing better is given.
     pub voltage_v: Option<f64>,
     /// Where the glider's dead reckoning put it.
     pub dead_reckoned: Option<PositionBody>,
@@ -92,15 +101,10 @@ pub struct SurfacingView {
 }
 
 impl SurfacingView {
-    fn from_row(row: &SurfacingRow) -> ApiResult<Self> {
+    pub(crate) fn from_row(row: &SurfacingRow) -> ApiResult<Self> {
         let body: SurfacingBody = from_json("surfacing", &row.report)?;
-        // The flag's first word says why a report was not used (see `post`).
-        let status = match row.flag.as_deref() {
-            None => "used",
-            Some(f) if f.starts_with("late") => "late",
-            Some(f) if f.starts_with("dive ") => "repeat",
-            Some(_) => "rejected",
-        };
+        // The flag's first word says why a report was not used (see `Verdict::flag`).
+        let status = Verdict::status_of_flag(row.flag.as_deref());
         Ok(Self {
             id: row.id.clone(),
             glider_id: row.glider_id.clone(),
@@ -138,17 +142,104 @@ fn report_key(time_s: f64, p: GeoPoint, dive: u32) -> String {
         .collect()
 }
 
-struct Checked {
-    fix: Fix,
-    body: SurfacingBody,
+/// A report checked field by field, as the model uses it.
+pub(crate) struct Checked {
+    pub fix: Fix,
+    pub body: SurfacingBody,
 }
 
-fn check(
+/// The battery reading a report carries: the energy counter, else the percent, else the voltage
+/// through the pack's curve.
+fn battery_reading(
+    body: &SurfacingBody,
+    plan: &crate::mission::ResolvedPlan,
+    vehicle: &dyn Vehicle,
+) -> ApiResult<Option<EnergyReading>> {
+    let capacity_j = plan.battery_energy_j;
+    if let Some(p) = body.battery_percent {
+        if !(p.is_finite() && (0.0..=100.0).contains(&p)) {
+            return Err(Problem::invalid(
+                "battery_percent",
+                format!("{p} % is outside 0..100"),
+            ));
+        }
+    }
+    if let Some(step) = body.battery_percent_step {
+        if !(step.is_finite() && step > 0.0 && step <= 10.0) {
+            return Err(Problem::invalid(
+                "battery_percent_step",
+                format!("{step} is not a gauge step (0 to 10 %)"),
+            ));
+        }
+    }
+    if let Some(v) = body.voltage_v {
+        if !(v.is_finite() && v > 0.0 && v < 1000.0) {
+            return Err(Problem::invalid(
+                "voltage_v",
+                format!("{v} V is not a battery voltage"),
+            ));
+        }
+    }
+    if let Some(s) = body.energy_sigma_wh {
+        if !(s.is_finite() && s > 0.0 && s * 3600.0 <= capacity_j) {
+            return Err(Problem::invalid(
+                "energy_sigma_wh",
+                format!("{s} Wh must be positive and at most the pack's capacity"),
+            ));
+        }
+    }
+    match (body.energy_used_wh, body.battery_percent, body.voltage_v) {
+        (Some(wh), _, _) => {
+            if !(wh.is_finite() && wh >= 0.0 && wh * 3600.0 <= capacity_j) {
+                return Err(Problem::invalid(
+                    "energy_used_wh",
+                    format!(
+                        "{wh} Wh must be between 0 and the pack's {:.0} Wh",
+                        capacity_j / 3600.0
+                    ),
+                ));
+            }
+            Ok(Some(EnergyReading::from_energy(
+                wh,
+                body.energy_sigma_wh,
+                capacity_j,
+            )))
+        }
+        (None, Some(p), _) => Ok(Some(EnergyReading::from_percent(
+            p,
+            body.battery_percent_step,
+            capacity_j,
+        ))),
+        (None, None, Some(v)) => {
+            let pack = vehicle.battery_pack(&plan.battery_pack);
+            let charge = pack.and_then(|p| p.charge_from_voltage(v)).ok_or_else(|| {
+                Problem::invalid(
+                    "voltage_v",
+                    format!(
+                        "the battery pack `{}` has no voltage curve in the vehicle configuration: give `battery_percent` or `energy_used_wh`, or add a `voltage_curve` to the pack",
+                        plan.battery_pack
+                    ),
+                )
+            })?;
+            Ok(Some(EnergyReading::from_charge(
+                charge.percent,
+                charge.sigma_percent,
+                capacity_j,
+            )))
+        }
+        (None, None, None) => Ok(None),
+    }
+}
+
+/// Checks a report field by field against the mission's plan. `battery_required` refuses a
+/// report with no battery figure at all (a JSON surfacing; a telemetry file may lack one).
+pub(crate) fn check(
     body: SurfacingBody,
     plan: &crate::mission::ResolvedPlan,
+    vehicle: &dyn Vehicle,
     now_s: f64,
+    battery_required: bool,
 ) -> ApiResult<Checked> {
-    let capacity_j = plan.battery_energy_j;
     let time_s = parse_time("time", &body.time)?;
     if time_s > now_s + 86_400.0 {
         return Err(Problem::invalid(
@@ -187,42 +278,12 @@ fn check(
         }
     }
     let position = check_position("lat_deg", body.lat_deg, "lon_deg", body.lon_deg)?;
-    if let Some(p) = body.battery_percent {
-        if !(p.is_finite() && (0.0..=100.0).contains(&p)) {
-            return Err(Problem::invalid(
-                "battery_percent",
-                format!("{p} % is outside 0..100"),
-            ));
-        }
-    }
-    let energy_used_j = match (body.energy_used_wh, body.battery_percent) {
-        (Some(wh), _) => {
-            if !(wh.is_finite() && wh >= 0.0 && wh * 3600.0 <= capacity_j) {
-                return Err(Problem::invalid(
-                    "energy_used_wh",
-                    format!(
-                        "{wh} Wh must be between 0 and the pack's {:.0} Wh",
-                        capacity_j / 3600.0
-                    ),
-                ));
-            }
-            wh * 3600.0
-        }
-        (None, Some(p)) => capacity_j * (1.0 - p / 100.0),
-        (None, None) => {
-            return Err(Problem::invalid(
-                "battery_percent",
-                "give the battery left (`battery_percent`) or the energy used (`energy_used_wh`)",
-            ));
-        }
-    };
-    if let Some(v) = body.voltage_v {
-        if !(0.0..1000.0).contains(&v) {
-            return Err(Problem::invalid(
-                "voltage_v",
-                format!("{v} V is not a battery voltage"),
-            ));
-        }
+    let battery = battery_reading(&body, plan, vehicle)?;
+    if battery.is_none() && battery_required {
+        return Err(Problem::invalid(
+            "battery_percent",
+            "give the battery left (`battery_percent`), the energy used (`energy_used_wh`) or the voltage (`voltage_v`)",
+        ));
     }
     let dead_reckoned = body
         .dead_reckoned
@@ -275,7 +336,7 @@ fn check(
         fix: Fix {
             time_s,
             position,
-            energy_used_j,
+            battery,
             dive: body.dive,
             segment: body.segment,
             dead_reckoned,
@@ -286,51 +347,35 @@ fn check(
     })
 }
 
-/// Why a fix cannot be right, given the used fixes around it in time (and the launch, or the
-/// model's last fix, before the first of them).
-fn implausible(
-    fix: &Fix,
-    history: &[SurfacingRow],
-    model: &ModelState,
-    max_speed_mps: f64,
-) -> Option<String> {
-    let used: Vec<(f64, GeoPoint)> = model
+/// The fixes the model has used: the stored reports not set aside, and the model's last fix
+/// (the launch, before any report).
+fn used_fixes(history: &[SurfacingRow], model: &ModelState) -> Vec<UsedFix> {
+    model
         .last_fix
         .iter()
-        .map(|f| (f.time_s, f.position))
+        .map(|f| UsedFix {
+            time_s: f.time_s,
+            position: f.position,
+            dive: f.dive,
+        })
         .chain(
             history
                 .iter()
                 .filter(|s| s.flag.is_none())
-                .map(|s| (s.time_s, GeoPoint::new(s.lat_deg, s.lon_deg))),
+                .map(|s| UsedFix {
+                    time_s: s.time_s,
+                    position: GeoPoint::new(s.lat_deg, s.lon_deg),
+                    dive: s.dive.clamp(0, u32::MAX as i64) as u32,
+                }),
         )
-        .collect();
-    let before = used
-        .iter()
-        .filter(|(t, _)| *t < fix.time_s)
-        .max_by(|a, b| a.0.total_cmp(&b.0));
-    let after = used
-        .iter()
-        .filter(|(t, _)| *t > fix.time_s)
-        .min_by(|a, b| a.0.total_cmp(&b.0));
-    for &(t, p) in [before, after].into_iter().flatten() {
-        let d = distance_m(p, fix.position);
-        let dt = (fix.time_s - t).abs();
-        let speed = d / dt.max(1.0);
-        if speed > max_speed_mps && d > 500.0 {
-            return Some(format!(
-                "implausible fix: {:.0} m in {:.0} s from the fix at {} is {:.1} m/s, more than {max_speed_mps} m/s",
-                d,
-                dt,
-                crate::report::rfc3339(t),
-                speed
-            ));
-        }
-    }
-    None
+        .collect()
 }
 
-fn answer(row: &SurfacingRow, forecast: ForecastView, duplicate: bool) -> ApiResult<Response> {
+pub(crate) fn answer(
+    row: &SurfacingRow,
+    forecast: ForecastView,
+    duplicate: bool,
+) -> ApiResult<Response> {
     let view = SurfacingView::from_row(row)?;
     let mut headers = HeaderMap::new();
     headers.insert(
@@ -353,20 +398,6 @@ fn answer(row: &SurfacingRow, forecast: ForecastView, duplicate: bool) -> ApiRes
         .into_response())
 }
 
-async fn stored_answer(state: &AppState, row: &SurfacingRow) -> ApiResult<Response> {
-    let forecast_id = row
-        .forecast_id
-        .as_deref()
-        .ok_or_else(|| Problem::internal("a stored surfacing without its answer"))?;
-    let f = state
-        .store
-        .forecast(forecast_id)
-        .await?
-        .ok_or_else(|| Problem::internal("a surfacing's forecast is missing"))?;
-    let f: StoredForecast = from_json("forecast", &f.body)?;
-    answer(row, f.view, true)
-}
-
 #[utoipa::path(post, path = "/v1/gliders/{id}/surfacings", tag = "surfacings",
     request_body = SurfacingBody, security(("bearer" = [])),
     params(("id" = String, Path, description = "Glider id or name")),
@@ -385,17 +416,7 @@ pub async fn post(
     PathId(glider): PathId,
     JsonBody(body): JsonBody<SurfacingBody>,
 ) -> ApiResult<Response> {
-    let Some(glider) = state.store.glider(&glider).await? else {
-        // An ingest token learns nothing about other gliders, not even whether they exist.
-        if caller.role == crate::store::tokens::Role::Ingest {
-            return Err(Problem::forbidden(
-                "this ingest token belongs to another glider",
-            ));
-        }
-        return Err(Problem::not_found(format!("no glider `{glider}`")));
-    };
-    caller.require_ingest_for(&glider.id)?;
-    tracing::Span::current().record("glider", glider.id.as_str());
+    let glider = ingest_glider(&state, &caller, &glider).await?;
     let mission = state
         .store
         .current_mission_of(&glider.id)
@@ -407,24 +428,111 @@ pub async fn post(
             ))
         })?;
     tracing::Span::current().record("mission", mission.id.as_str());
-    let mut ctx = state.mission_context(mission.clone()).await?;
-    let checked = check(body, &ctx.resolved, crate::service::now_s())?;
-    let fix = checked.fix;
+    let ctx = state.mission_context(mission).await?;
+    let checked = check(
+        body,
+        &ctx.resolved,
+        ctx.vehicle.as_ref(),
+        crate::service::now_s(),
+        true,
+    )?;
+    let taken = take_report(
+        &state,
+        &glider,
+        ctx,
+        Report {
+            fix: checked.fix,
+            body: checked.body,
+            dive: None,
+            surface_time_s: None,
+            surface_ballast_cc: None,
+        },
+    )
+    .await?;
+    answer(&taken.row, taken.view, taken.duplicate)
+}
+
+/// The glider a report is posted for, if the caller may post for it. An ingest token learns
+/// nothing about other gliders, not even whether they exist.
+pub(crate) async fn ingest_glider(
+    state: &AppState,
+    caller: &Caller,
+    glider: &str,
+) -> ApiResult<GliderRow> {
+    let Some(row) = state.store.glider(glider).await? else {
+        if caller.role == crate::store::tokens::Role::Ingest {
+            return Err(Problem::forbidden(
+                "this ingest token belongs to another glider",
+            ));
+        }
+        return Err(Problem::not_found(format!("no glider `{glider}`")));
+    };
+    caller.require_ingest_for(&row.id)?;
+    tracing::Span::current().record("glider", row.id.as_str());
+    Ok(row)
+}
+
+/// A report ready for the model: the checked fix, what is stored of it, and what a telemetry
+/// file adds (the dive flown after the fix, the time the glider spent at the surface).
+pub(crate) struct Report {
+    pub fix: Fix,
+    pub body: SurfacingBody,
+    pub dive: Option<MeasuredDive>,
+    pub surface_time_s: Option<f64>,
+    pub surface_ballast_cc: Option<f64>,
+}
+
+/// What became of a report.
+pub(crate) struct Taken {
+    pub row: SurfacingRow,
+    pub view: ForecastView,
+    /// The same report was stored before: this is the answer it got then.
+    pub duplicate: bool,
+}
+
+/// The stored answer of a stored report.
+async fn stored(state: &AppState, row: SurfacingRow) -> ApiResult<Taken> {
+    let forecast_id = row
+        .forecast_id
+        .as_deref()
+        .ok_or_else(|| Problem::internal("a stored surfacing without its answer"))?;
+    let f = state
+        .store
+        .forecast(forecast_id)
+        .await?
+        .ok_or_else(|| Problem::internal("a surfacing's forecast is missing"))?;
+    let f: StoredForecast = from_json("forecast", &f.body)?;
+    Ok(Taken {
+        row,
+        view: f.view,
+        duplicate: true,
+    })
+}
+
+/// Judges a report for the glider's mission, moves the model with it if it is usable, and
+/// stores it with its answer (the new forecast, or the one in force).
+pub(crate) async fn take_report(
+    state: &AppState,
+    glider: &GliderRow,
+    mut ctx: MissionContext,
+    report: Report,
+) -> ApiResult<Taken> {
+    let fix = report.fix;
     let key = report_key(fix.time_s, fix.position, fix.dive);
     if let Some(first) = state.store.surfacing_by_key(&glider.id, &key).await? {
-        return stored_answer(&state, &first).await;
+        return stored(state, first).await;
     }
     // One surfacing of a mission at a time on this server; the revision check in the store
     // covers other servers.
-    let lock = state.engine.mission_lock(&mission.id);
+    let lock = state.engine.mission_lock(&ctx.mission.id);
     let _guard = lock.lock().await;
     for _ in 0..8 {
         if let Some(first) = state.store.surfacing_by_key(&glider.id, &key).await? {
-            return stored_answer(&state, &first).await;
+            return stored(state, first).await;
         }
         let mission = state
             .store
-            .mission(&mission.id)
+            .mission(&ctx.mission.id)
             .await?
             .ok_or_else(|| Problem::not_found("the mission disappeared"))?;
         if !matches!(mission.status.as_str(), "active" | "paused") {
@@ -448,40 +556,37 @@ pub async fn post(
         let model = latest
             .as_ref()
             .map(|f| f.model.clone())
-            .unwrap_or_else(ModelState::default);
-        let newest = history
-            .iter()
-            .filter(|s| s.flag.is_none())
-            .max_by(|a, b| a.time_s.total_cmp(&b.time_s));
-        let newest_used = newest.map_or(f64::NEG_INFINITY, |s| s.time_s);
-        let flag = if let Some(why) =
-            implausible(&fix, &history, &model, state.config.max_ground_speed_mps)
-        {
-            Some(why)
-        } else if fix.time_s <= newest_used
-            || model
-                .last_fix
-                .is_some_and(|l| fix.time_s <= l.time_s && !history.is_empty())
-        {
-            Some(format!(
-                "late: older than the newest surfacing ({}); stored in time order, not used for the forecast",
-                crate::report::rfc3339(newest_used)
-            ))
-        } else {
-            newest.filter(|n| fix.dive as i64 <= n.dive).map(|n| {
-                format!(
-                    "dive {} after dive {} at {}: a repeated fix of the same surfacing, or a dive counter gone backwards; stored, not used",
-                    fix.dive,
-                    n.dive,
-                    crate::report::rfc3339(n.time_s)
-                )
-            })
+            .unwrap_or_else(|| ModelState::new(state.config.model_priors()));
+        let plan = &ctx.resolved;
+        let window = MissionWindow {
+            start_s: plan.start_time_s,
+            end_s: plan.start_time_s + plan.limits.max_duration_days * 86_400.0,
+            expected_cycle_s: model.next_cycle.map(|c| c.duration_s),
         };
+        let verdict = judge_fix(
+            fix.time_s,
+            fix.position,
+            fix.dive,
+            &used_fixes(&history, &model),
+            &window,
+            &model.priors.limits,
+        );
+        let flag = verdict.flag();
         let surfacing_id = new_id();
         let (forecast_row, view) = match (&flag, &latest) {
             (None, _) => {
                 let mut model = model.clone();
-                let observation = model.assimilate(&ctx.resolved, &fix);
+                let observation = model.assimilate(plan, &fix);
+                if report.surface_time_s.is_some() || report.surface_ballast_cc.is_some() {
+                    let priors = model.priors.buoyancy;
+                    model
+                        .buoyancy
+                        .get_or_insert_with(|| crate::supervision::BuoyancyEstimate::new(priors))
+                        .add_surfacing(report.surface_time_s, report.surface_ballast_cc);
+                }
+                if let Some(d) = &report.dive {
+                    model.record_dive(d.clone());
+                }
                 let (stored, row) = state
                     .compute_forecast(
                         &ctx,
@@ -510,7 +615,7 @@ pub async fn post(
             dive: fix.dive as i64,
             lat_deg: fix.position.lat_deg,
             lon_deg: fix.position.lon_deg,
-            report: to_json(&checked.body),
+            report: to_json(&report.body),
             flag,
             forecast_id: Some(
                 forecast_row
@@ -524,8 +629,14 @@ pub async fn post(
             .record_surfacing(revision, &row, forecast_row.as_ref())
             .await?
         {
-            Recorded::Stored => return answer(&row, view, false),
-            Recorded::Duplicate(first) => return stored_answer(&state, &first).await,
+            Recorded::Stored => {
+                return Ok(Taken {
+                    row,
+                    view,
+                    duplicate: false,
+                });
+            }
+            Recorded::Duplicate(first) => return stored(state, *first).await,
             Recorded::Stale => continue,
         }
     }

@@ -3,13 +3,19 @@
 //! the default and can be replaced by a file of the same schema.
 
 pub mod calibration;
+pub mod formats;
 pub mod logs;
+pub mod msn;
+pub mod telemetry;
 
 use super::flight::{
     FlightError, FlightModel, FlightSolution, GlideDirection, SteadyGlideModel, TableFlightModel,
     VerticalTarget,
 };
-use super::{Activity, BatteryPack, NavigationPower, Phase, Sensor, TransitionDurations, Vehicle};
+use super::{
+    Activity, BatteryPack, BuoyancyTerms, NavigationPower, Phase, Sensor, TransitionDurations,
+    Vehicle,
+};
 use serde::{Deserialize, Serialize};
 
 /// The configuration shipped with glidepath (`config/seaexplorer.toml`).
@@ -52,6 +58,9 @@ pub struct BuoyancyEngine {
     /// Time a 118 lasts beyond pumping its oil, s.
     #[serde(default)]
     pub inflect_up_extra_s: f64,
+    /// Time a 115 lasts beyond pumping its oil (pitching nose down, mast out), s.
+    #[serde(default)]
+    pub surfacing_extra_s: f64,
 }
 
 /// Heading control.
@@ -169,9 +178,11 @@ impl SeaExplorerConfig {
         positive("buoyancy.surfacing_flow_ccps", b.surfacing_flow_ccps)?;
         non_negative("buoyancy.inflect_down_extra_s", b.inflect_down_extra_s)?;
         non_negative("buoyancy.inflect_up_extra_s", b.inflect_up_extra_s)?;
+        non_negative("buoyancy.surfacing_extra_s", b.surfacing_extra_s)?;
         for (name, v) in [
             ("buoyancy.inflect_down_extra_s", b.inflect_down_extra_s),
             ("buoyancy.inflect_up_extra_s", b.inflect_up_extra_s),
+            ("buoyancy.surfacing_extra_s", b.surfacing_extra_s),
         ] {
             if v > 3600.0 {
                 return Err(format!("'{name}' must be at most 3600 s, got {v}"));
@@ -204,8 +215,32 @@ impl SeaExplorerConfig {
                 )?;
                 positive("hydrodynamics.lift_slope_per_rad", m.lift_slope_per_rad)?;
                 positive("hydrodynamics.ballast_limit_cc", m.ballast_limit_cc)?;
-                if !m.trim_cc.is_finite() {
-                    return Err("'hydrodynamics.trim_cc' must be finite".into());
+                for (name, v) in [
+                    ("hydrodynamics.trim_cc", m.trim_cc),
+                    ("hydrodynamics.density_cc_per_kg_m3", m.density_cc_per_kg_m3),
+                    ("hydrodynamics.depth_cc_per_m", m.depth_cc_per_m),
+                ] {
+                    if !v.is_finite() {
+                        return Err(format!("'{name}' must be finite, got {v}"));
+                    }
+                }
+                if m.trim_cc.abs() > m.ballast_limit_cc {
+                    return Err(format!(
+                        "'hydrodynamics.trim_cc' of {} cc is beyond the ±{} cc engine: no ballast could make the glider neutral",
+                        m.trim_cc, m.ballast_limit_cc
+                    ));
+                }
+                if !(0.0..=200.0).contains(&m.density_cc_per_kg_m3) {
+                    return Err(format!(
+                        "'hydrodynamics.density_cc_per_kg_m3' must be 0 to 200 (the hull volume in litres over ρ), got {}",
+                        m.density_cc_per_kg_m3
+                    ));
+                }
+                if m.depth_cc_per_m.abs() > 5.0 {
+                    return Err(format!(
+                        "'hydrodynamics.depth_cc_per_m' must be within ±5 cc/m, got {}",
+                        m.depth_cc_per_m
+                    ));
                 }
             }
             Hydrodynamics::Table(t) => t.validate()?,
@@ -218,6 +253,11 @@ impl SeaExplorerConfig {
                 &format!("battery pack '{}' energy_wh", pack.name),
                 pack.energy_wh,
             )?;
+            if let Some(curve) = &pack.voltage_curve {
+                curve
+                    .validate()
+                    .map_err(|m| format!("battery pack '{}' voltage_curve: {m}", pack.name))?;
+            }
         }
         for sensor in &self.sensors {
             non_negative(&format!("sensor '{}' power_w", sensor.name), sensor.power_w)?;
@@ -280,6 +320,28 @@ impl Vehicle for SeaExplorer {
         self.flight_model().solve(pitch_deg, direction, target)
     }
 
+    fn horizontal_speed_of_glide_mps(
+        &self,
+        pitch_deg: f64,
+        direction: GlideDirection,
+        vertical_speed_mps: f64,
+    ) -> Option<f64> {
+        let target = VerticalTarget::VerticalSpeed {
+            mps: vertical_speed_mps,
+        };
+        match &self.config.hydrodynamics {
+            Hydrodynamics::SteadyGlide(m) => {
+                let unlimited = SteadyGlideModel {
+                    ballast_limit_cc: f64::INFINITY,
+                    ..*m
+                };
+                unlimited.solve(pitch_deg, direction, target).ok()
+            }
+            Hydrodynamics::Table(t) => t.solve(pitch_deg, direction, target).ok(),
+        }
+        .map(|s| s.horizontal_speed_mps)
+    }
+
     fn transitions(
         &self,
         descent: &FlightSolution,
@@ -290,6 +352,7 @@ impl Vehicle for SeaExplorer {
         let down_surface = (surface - dive).max(0.0) / b.descent_flow_ccps;
         let down_top = (climb - dive).max(0.0) / b.descent_flow_ccps;
         let up = (climb - dive).max(0.0) / b.ascent_flow_ccps;
+        let surfacing_pump_s = (surface - climb).max(0.0) / b.surfacing_flow_ccps;
         TransitionDurations {
             inflect_down_at_surface_s: down_surface + b.inflect_down_extra_s,
             inflect_down_at_surface_pump_s: down_surface,
@@ -297,7 +360,44 @@ impl Vehicle for SeaExplorer {
             inflect_down_at_top_pump_s: down_top,
             inflect_up_s: up + b.inflect_up_extra_s,
             inflect_up_pump_s: up,
-            surfacing_pump_s: (surface - climb).max(0.0) / b.surfacing_flow_ccps,
+            surfacing_pump_s,
+            surfacing_s: surfacing_pump_s + b.surfacing_extra_s,
+            surface_ballast_cc: surface,
+        }
+    }
+
+    fn net_buoyancy_of_glide_cc(
+        &self,
+        pitch_deg: f64,
+        direction: GlideDirection,
+        vertical_speed_mps: f64,
+    ) -> Option<f64> {
+        let target = VerticalTarget::VerticalSpeed {
+            mps: vertical_speed_mps,
+        };
+        match &self.config.hydrodynamics {
+            Hydrodynamics::SteadyGlide(m) => {
+                let neutral = SteadyGlideModel {
+                    ballast_limit_cc: f64::INFINITY,
+                    trim_cc: 0.0,
+                    ..*m
+                };
+                neutral
+                    .solve(pitch_deg, direction, target)
+                    .ok()
+                    .map(|s| s.ballast_cc)
+            }
+            Hydrodynamics::Table(t) => t
+                .solve(pitch_deg, direction, target)
+                .ok()
+                .map(|s| s.ballast_cc),
+        }
+    }
+
+    fn buoyancy_terms(&self) -> BuoyancyTerms {
+        match &self.config.hydrodynamics {
+            Hydrodynamics::SteadyGlide(m) => m.buoyancy_terms(),
+            Hydrodynamics::Table(_) => BuoyancyTerms::default(),
         }
     }
 

@@ -1,0 +1,730 @@
+//! The forecast of the rest of a mission from what the model believes: the heading to steer,
+//! the arrival at every waypoint, the end of the mission and what could go wrong.
+//!
+//! It flies the plan from the glider's latest state with what the model learned: the field
+//! corrected by the mean of what it missed, the consumption scaled by the factor, the glides
+//! at the trim and the surface time the logs showed, in the water density the CTD measured.
+//! When a telemetry file reported the dive flown after the last fix, the forecast starts where
+//! that dive ended (dead-reckoned over its logged flight and the estimated current), because
+//! that is where the glider is now, waiting for its heading.
+
+use super::current::{TidalFit, field_mean_over_cycle};
+use super::trim::BuoyancyFit;
+use super::{
+    ConsumptionEstimate, CurrentSource, CyclePrediction, Fix, ModelState, closest_approach_m,
+};
+use crate::dive::NoSteps;
+use crate::env::analytic::UniformCurrent;
+use crate::env::density::{StandardOcean, WaterDensity};
+use crate::env::{Bathymetry, Current, CurrentField, CurrentWithOffset, Environment};
+use crate::geo::{distance_and_bearing, heading_difference_deg, ned_between, offset_ned};
+use crate::mission::{
+    MissionState, ResolvedPlan, StopReason, SurfacingReport, compensated_heading_deg, run_mission,
+    run_mission_cycles,
+};
+use crate::report::rfc3339;
+use crate::vehicle::Vehicle;
+use crate::vehicle::calibrated::AsObserved;
+use serde::{Deserialize, Serialize};
+
+/// A warning for the pilot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Warning {
+    /// `battery_low`, `battery_empty`, `waypoint_unreachable`, `strong_current`,
+    /// `seabed_shallower_than_profile`, `mission_too_long`, `grounded` or `fix_rejected`.
+    pub code: String,
+    pub message: String,
+}
+
+/// The forecast of a waypoint still ahead.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct WaypointForecast {
+    pub index: usize,
+    pub name: String,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// Arrival, seconds since the Unix epoch (`None`: not reached before the mission stops).
+    pub arrival_time_s: Option<f64>,
+    /// The same, RFC 3339.
+    pub arrival_time: Option<String>,
+    pub arrival_dive: Option<u32>,
+    pub battery_left_percent: Option<f64>,
+}
+
+/// The heading to steer for the next cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Steering {
+    pub target_index: usize,
+    pub distance_to_target_m: f64,
+    /// Great-circle bearing to the target, degrees true.
+    pub bearing_deg: f64,
+    /// The bearing plus the current compensation, degrees true.
+    pub heading_deg: f64,
+    /// The compensation alone (`heading − bearing`), degrees.
+    pub compensation_deg: f64,
+    /// `false` when the current is too strong for a compensated heading.
+    pub solvable: bool,
+}
+
+/// The end of the mission as forecast.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct MissionEnd {
+    pub time_s: f64,
+    pub stop_reason: String,
+    pub plan_complete: bool,
+    pub dives: u32,
+    pub energy_left_percent: f64,
+    pub energy_left_wh: f64,
+    pub distance_over_ground_km: f64,
+}
+
+/// Where and when the forecast starts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct ForecastStart {
+    /// Arrival at the surface, seconds since the Unix epoch.
+    pub time_s: f64,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// Dives completed.
+    pub dive: u32,
+    /// `false`: a GPS fix; `true`: dead-reckoned from the last fix over a logged dive.
+    pub estimated: bool,
+    /// In words.
+    pub source: String,
+    /// The battery there, as the model estimates it (readings and consumption together).
+    pub battery_percent: f64,
+    pub battery_sigma_percent: f64,
+}
+
+/// The current the model uses, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct CurrentModelView {
+    /// The mean current expected over the next cycle at the glider (the field, its mean
+    /// correction and the predicted tide): what the heading compensates.
+    #[schema(value_type = Object)]
+    pub steering: Current,
+    /// What the forecast of the rest of the mission adds to the field everywhere.
+    #[schema(value_type = Object)]
+    pub mean_correction: Current,
+    /// One standard deviation of each component of the mean correction, m/s.
+    pub mean_sigma_mps: f64,
+    /// The tide predicted over the next cycle (in `steering`, not in the rest of the forecast).
+    #[schema(value_type = Object)]
+    pub tide_next_cycle: Current,
+    pub tides: Vec<TidalFit>,
+    /// Cycles the fit used, and the time they span.
+    pub cycles: usize,
+    pub span_h: f64,
+    pub reason: String,
+}
+
+/// The next dive as the model expects the glider to fly it (from where the forecast starts).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct PredictedDive {
+    /// From the first inflection to the surface, s.
+    pub underwater_s: f64,
+    pub descent_s: f64,
+    pub ascent_s: f64,
+    /// Mean vertical speed of the steady descent and ascent, m/s.
+    pub descent_mps: Option<f64>,
+    pub ascent_mps: Option<f64>,
+    pub max_depth_m: f64,
+}
+
+/// Everything the model concluded from a surfacing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Forecast {
+    /// The last fix taken in.
+    pub start: Fix,
+    /// Where the forecast starts from (the fix, or the end of the dive logged after it).
+    pub from: ForecastStart,
+    pub steering: Option<Steering>,
+    /// The current the heading compensates (see [`CurrentModelView::steering`]), m/s.
+    pub current_estimate: Option<Current>,
+    /// Where the last cycle's current came from.
+    pub current_source: Option<CurrentSource>,
+    pub current_model: CurrentModelView,
+    /// What the correction adds to the current field, m/s.
+    pub field_correction: Current,
+    pub energy_factor: f64,
+    pub energy_factor_sigma: Option<f64>,
+    pub energy_cycles: u32,
+    pub energy_readings: u32,
+    /// The trim and buoyancy terms the forecast flew with, when logged dives taught them.
+    pub buoyancy: Option<BuoyancyFit>,
+    /// The surface time the forecast flew with, s (the logs' median once they show two).
+    pub surface_time_s: f64,
+    /// The next dive as the model expects it.
+    pub next_dive: Option<PredictedDive>,
+    pub waypoints: Vec<WaypointForecast>,
+    pub end: MissionEnd,
+    pub warnings: Vec<Warning>,
+    /// Forecast surfacings: (time s, lat, lon, battery %).
+    pub track: Vec<[f64; 4]>,
+    /// The model state after this surfacing, with the prediction for the next cycle.
+    pub model: ModelState,
+}
+
+/// Inputs of a forecast other than the model state.
+pub struct ForecastInputs<'a> {
+    pub plan: &'a ResolvedPlan,
+    pub vehicle: &'a dyn Vehicle,
+    pub currents: &'a dyn CurrentField,
+    pub bathymetry: &'a dyn Bathymetry,
+}
+
+/// A cycle of this length is assumed before the model has predicted one, s.
+const DEFAULT_CYCLE_S: f64 = 3.0 * 3600.0;
+
+/// The forecast of the rest of the mission from the model's last fix.
+pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forecast, String> {
+    let fix = model
+        .last_fix
+        .ok_or_else(|| "the model has no fix yet".to_string())?;
+    let consumption = model.consumption.unwrap_or_else(|| {
+        ConsumptionEstimate::prior(
+            inputs.plan.initial_energy_used_j,
+            inputs.plan.battery_energy_j,
+            &model.priors.consumption,
+        )
+    });
+    let factor = consumption.factor();
+
+    // The plan as this glider flies it: its learned trim and the surface time its logs show.
+    let buoyancy = model
+        .buoyancy
+        .as_ref()
+        .filter(|b| !b.windows.is_empty())
+        .map(|b| b.fit(inputs.vehicle.buoyancy_terms()));
+    let mut plan = match &buoyancy {
+        Some(f) => inputs.plan.with_buoyancy(inputs.vehicle, f.terms),
+        None => inputs.plan.clone(),
+    };
+    if let Some(t) = model.buoyancy.as_ref().and_then(|b| b.surface_time_s()) {
+        plan = plan.with_surface_time(t);
+    }
+    if let Some(b) = model.buoyancy.as_ref().and_then(|b| b.surface_ballast_cc()) {
+        plan = plan.with_surface_ballast(b);
+    }
+    let plan = plan;
+    // The glider as seen: its logged glides (the consumption factor comes in below).
+    let glides = model
+        .buoyancy
+        .as_ref()
+        .map(|b| &b.glides)
+        .filter(|g| g.dives > 0);
+    let observed = AsObserved {
+        inner: inputs.vehicle,
+        factor: 1.0,
+        glides,
+    };
+    let density: &dyn WaterDensity = match &model.buoyancy {
+        Some(b) if !b.density_profile.is_empty() => &b.density_profile,
+        _ => &StandardOcean,
+    };
+
+    // The current: the field corrected by the mean of what it missed.
+    let fit = model
+        .currents
+        .fit(inputs.currents, fix.time_s, &model.priors.current);
+    let correction = fit.mean_residual;
+    let corrected = CurrentWithOffset {
+        field: inputs.currents,
+        offset: correction,
+    };
+    let still = UniformCurrent(Current::ZERO);
+    let capacity_j = plan.battery_energy_j;
+    let percent_left = |used_j: f64| 100.0 * (capacity_j - used_j) / capacity_j;
+
+    // The state at the fix; the glider dives again once its time at the surface is over (the
+    // core's cycle starts with the dive and ends at the surface).
+    let segment_at_fix = model.segment.min(plan.segments.len());
+    let surface_time_at = |segment: usize| {
+        plan.segments
+            .get(segment)
+            .map_or(0.0, |s| plan.cycle_plans[s.navigation].surface_time_s)
+    };
+    let (used_at_fix_j, used_sigma_j) = consumption.used_now_j();
+    let used_at_fix_j = used_at_fix_j.clamp(0.0, capacity_j);
+    let at_fix = MissionState::from_surfacing(
+        &plan,
+        &SurfacingReport {
+            time_s: fix.time_s + surface_time_at(segment_at_fix),
+            position: fix.position,
+            energy_used_j: used_at_fix_j,
+            segment: segment_at_fix,
+            dives: fix.dive,
+            current_estimate: None,
+            yos: None,
+            speed_through_water_mps: None,
+        },
+    )?;
+
+    // The next cycle from the fix without any current (through water) and with the uncorrected
+    // consumption: what the next surfacing's dead reckoning and energy are compared with.
+    let one = run_mission_cycles(
+        &plan,
+        &observed,
+        Environment::new(&still, inputs.bathymetry).with_density(density),
+        at_fix.clone(),
+        &mut NoSteps,
+        Some(1),
+    );
+    let next_cycle = one.surfacings.first().map(|s| {
+        // Arrival to arrival at the surface, as the glider's reports are timed.
+        let duration_s = s.time_s - fix.time_s;
+        let (north_m, east_m) = ned_between(fix.position, s.position);
+        CyclePrediction {
+            start_time_s: fix.time_s,
+            start: fix.position,
+            duration_s,
+            through_water: Current {
+                east_mps: east_m / duration_s,
+                north_mps: north_m / duration_s,
+            },
+            energy_j: one.final_state.glider.energy.total_j() - used_at_fix_j,
+            heading_deg: s.commanded_heading_deg,
+        }
+    });
+    let cycle_s = next_cycle.map_or(DEFAULT_CYCLE_S, |c| c.duration_s.max(600.0));
+    let speed_through_water_mps = one.final_state.speed_through_water_estimate_mps;
+
+    // Where the forecast starts: the fix, or the end of the dive logged after it.
+    let mut from = ForecastStart {
+        time_s: fix.time_s,
+        lat_deg: fix.position.lat_deg,
+        lon_deg: fix.position.lon_deg,
+        dive: fix.dive,
+        estimated: false,
+        source: "the GPS fix".into(),
+        battery_percent: percent_left(used_at_fix_j),
+        battery_sigma_percent: 100.0 * used_sigma_j / capacity_j,
+    };
+    let mut start_position = fix.position;
+    let mut start_segment = segment_at_fix;
+    let mut start_used_j = used_at_fix_j;
+    if let Some(d) = model
+        .dive_after_fix
+        .as_ref()
+        .filter(|d| d.end_s > fix.time_s + 60.0)
+    {
+        let surfacing_s = plan.segments.get(segment_at_fix).map_or(0.0, |s| {
+            plan.cycle_plans[s.navigation].transitions.surfacing_s
+        });
+        let arrival_s = d.end_s + surfacing_s;
+        let dt = arrival_s - fix.time_s;
+        let (through_water, how) = match (d.glider_dead_reckoned_end, d.through_water_m, next_cycle)
+        {
+            (Some(dr), _, _) => (
+                ned_between(fix.position, dr),
+                "the glider's own dead reckoning",
+            ),
+            (None, Some([n, e]), _) => ((n, e), "its logged headings and pitches"),
+            (None, None, Some(c)) => (
+                (
+                    c.through_water.north_mps * dt,
+                    c.through_water.east_mps * dt,
+                ),
+                "the model's flight at the commanded heading",
+            ),
+            (None, None, None) => ((0.0, 0.0), "no flight (drift only)"),
+        };
+        let dead_reckoned = offset_ned(fix.position, through_water.0, through_water.1);
+        let field = field_mean_over_cycle(
+            inputs.currents,
+            fix.time_s,
+            fix.position,
+            arrival_s,
+            dead_reckoned,
+            d.max_depth_m,
+        );
+        let residual = fit.residual_over(fix.time_s, arrival_s);
+        let drift = Current {
+            east_mps: field.east_mps + residual.east_mps,
+            north_mps: field.north_mps + residual.north_mps,
+        };
+        start_position = offset_ned(dead_reckoned, drift.north_mps * dt, drift.east_mps * dt);
+        if let Some(c) = next_cycle {
+            start_used_j =
+                (used_at_fix_j + factor * c.energy_j * dt / c.duration_s).min(capacity_j);
+        }
+        while start_segment < plan.segments.len() {
+            let (target, radius_m) = plan.waypoints[plan.segments[start_segment].to];
+            if closest_approach_m(fix.position, start_position, target) <= radius_m {
+                start_segment += 1;
+            } else {
+                break;
+            }
+        }
+        from = ForecastStart {
+            time_s: arrival_s,
+            lat_deg: start_position.lat_deg,
+            lon_deg: start_position.lon_deg,
+            dive: d.dive.max(fix.dive + 1),
+            estimated: true,
+            source: format!(
+                "dead-reckoned from the fix at {} over dive {} as logged ({how}) and the estimated current ({:.2} m/s towards {:.0}°)",
+                rfc3339(fix.time_s),
+                d.dive,
+                drift.speed_mps(),
+                drift.direction_deg()
+            ),
+            battery_percent: percent_left(start_used_j),
+            battery_sigma_percent: 100.0 * used_sigma_j / capacity_j,
+        };
+    }
+
+    // The current over the next cycle at the start: the field, its mean correction and the tide.
+    let next_dive_s = from.time_s + surface_time_at(start_segment);
+    let steering_current = {
+        let f = field_mean_over_cycle(
+            inputs.currents,
+            next_dive_s,
+            start_position,
+            next_dive_s + cycle_s,
+            start_position,
+            plan.segments
+                .get(start_segment)
+                .map_or(0.0, |s| plan.cycle_plans[s.navigation].z_bottom_m),
+        );
+        let r = fit.residual_over(next_dive_s, next_dive_s + cycle_s);
+        Current {
+            east_mps: f.east_mps + r.east_mps,
+            north_mps: f.north_mps + r.north_mps,
+        }
+    };
+    let has_current = fit.cycles > 0
+        || inputs.currents.current_at(next_dive_s, 0.0, start_position) != Current::ZERO;
+    let current_model = CurrentModelView {
+        steering: steering_current,
+        mean_correction: correction,
+        mean_sigma_mps: fit.mean_sigma_mps,
+        tide_next_cycle: fit.tide_over(next_dive_s, next_dive_s + cycle_s),
+        tides: fit.tides.clone(),
+        cycles: fit.cycles,
+        span_h: fit.span_h,
+        reason: fit.reason.clone(),
+    };
+
+    let start_state = MissionState::from_surfacing(
+        &plan,
+        &SurfacingReport {
+            time_s: next_dive_s,
+            position: start_position,
+            energy_used_j: start_used_j,
+            segment: start_segment,
+            dives: from.dive,
+            current_estimate: has_current.then_some(steering_current),
+            yos: None,
+            speed_through_water_mps,
+        },
+    )?;
+    // The next dive's shape, through still water (its timing does not depend on the current).
+    let mut timer = crate::dive::DiveTimer::starting_at(start_state.glider.time_s);
+    let next = run_mission_cycles(
+        &plan,
+        &observed,
+        Environment::new(&still, inputs.bathymetry).with_density(density),
+        start_state.clone(),
+        &mut timer,
+        Some(1),
+    );
+    let next_dive = (next.final_state.dives > start_state.dives).then(|| PredictedDive {
+        underwater_s: timer.underwater_s(),
+        descent_s: timer.phase_s(crate::vehicle::Phase::Descent),
+        ascent_s: timer.phase_s(crate::vehicle::Phase::Ascent),
+        descent_mps: timer.descent_mps(),
+        ascent_mps: timer.ascent_mps(),
+        max_depth_m: timer.max_depth_m,
+    });
+    let scaled_plan = plan.with_payload_power_scaled(factor);
+    let scaled_vehicle = AsObserved {
+        inner: inputs.vehicle,
+        factor,
+        glides,
+    };
+    let result = run_mission(
+        &scaled_plan,
+        &scaled_vehicle,
+        Environment::new(&corrected, inputs.bathymetry).with_density(density),
+        start_state,
+        &mut NoSteps,
+    );
+    let mut next_model = model.clone();
+    next_model.next_cycle = next_cycle;
+
+    let steering = plan.segments.get(start_segment).map(|s| {
+        let (target, _) = plan.waypoints[s.to];
+        let (distance_m, bearing_deg) = distance_and_bearing(start_position, target);
+        let speed = crate::mission::compensation_speed_mps(
+            plan.compensation.speed,
+            &plan.cycle_plans[s.navigation],
+            speed_through_water_mps,
+        );
+        let compensate =
+            plan.compensation.enabled && from.dive.saturating_add(1) >= plan.compensation.from_dive;
+        let heading = match (compensate, has_current) {
+            (true, true) => compensated_heading_deg(bearing_deg, steering_current, speed),
+            _ => Some(bearing_deg),
+        };
+        Steering {
+            target_index: s.to,
+            distance_to_target_m: distance_m,
+            bearing_deg,
+            heading_deg: heading.unwrap_or(bearing_deg),
+            compensation_deg: heading.map_or(0.0, |h| heading_difference_deg(bearing_deg, h)),
+            solvable: heading.is_some(),
+        }
+    });
+
+    // The hits come in the order the remaining segments are flown (a waypoint may come back).
+    let mut hits = result.final_state.waypoints_hit.iter();
+    let waypoints = plan.segments[start_segment..]
+        .iter()
+        .map(|s| {
+            let (p, _) = plan.waypoints[s.to];
+            let hit = hits.next().filter(|h| h.waypoint == s.to);
+            let battery = hit.and_then(|h| {
+                result
+                    .surfacings
+                    .iter()
+                    .find(|r| r.dive == h.dive)
+                    .map(|r| r.energy_left_percent)
+            });
+            WaypointForecast {
+                index: s.to,
+                name: plan.waypoint_names[s.to].clone(),
+                lat_deg: p.lat_deg,
+                lon_deg: p.lon_deg,
+                arrival_time_s: hit.map(|h| h.time_s),
+                arrival_time: hit.map(|h| rfc3339(h.time_s)),
+                arrival_dive: hit.map(|h| h.dive),
+                battery_left_percent: battery,
+            }
+        })
+        .collect();
+
+    let warnings = warnings(
+        &plan,
+        inputs,
+        &result,
+        &from,
+        steering.as_ref(),
+        steering_current,
+    );
+
+    let track = std::iter::once([
+        from.time_s,
+        from.lat_deg,
+        from.lon_deg,
+        from.battery_percent,
+    ])
+    .chain(result.surfacings.iter().map(|r| {
+        [
+            r.time_s,
+            r.position.lat_deg,
+            r.position.lon_deg,
+            r.energy_left_percent,
+        ]
+    }))
+    .collect();
+
+    let m = &result.metrics;
+    Ok(Forecast {
+        start: fix,
+        from,
+        steering,
+        current_estimate: has_current.then_some(steering_current),
+        current_source: model.current_source,
+        current_model,
+        field_correction: correction,
+        energy_factor: factor,
+        energy_factor_sigma: Some(consumption.factor_sigma()),
+        energy_cycles: consumption.cycles,
+        energy_readings: consumption.readings,
+        buoyancy,
+        surface_time_s: surface_time_at(start_segment),
+        next_dive,
+        waypoints,
+        end: MissionEnd {
+            time_s: m.end_time_s,
+            stop_reason: m.stop_reason.to_string(),
+            plan_complete: matches!(m.stop_reason, StopReason::PlanComplete),
+            dives: m.dives,
+            energy_left_percent: m.energy_left_percent,
+            energy_left_wh: m.energy_left_wh,
+            distance_over_ground_km: m.distance_over_ground_km,
+        },
+        warnings,
+        track,
+        model: next_model,
+    })
+}
+
+/// What the pilot should know about this forecast.
+fn warnings(
+    plan: &ResolvedPlan,
+    inputs: &ForecastInputs<'_>,
+    result: &crate::mission::MissionResult,
+    from: &ForecastStart,
+    steering: Option<&Steering>,
+    steering_current: Current,
+) -> Vec<Warning> {
+    let m = &result.metrics;
+    let mut warnings = Vec::new();
+    if let Some(t) = m.critical_battery_time_s {
+        if t <= m.end_time_s {
+            warnings.push(Warning {
+                code: "battery_low".into(),
+                message: format!(
+                    "the battery will cross {} % {} (at {}), before the end of the mission",
+                    plan.limits.critical_battery_percent,
+                    if t <= from.time_s {
+                        "now"
+                    } else {
+                        "in the forecast"
+                    },
+                    rfc3339(t)
+                ),
+            });
+        }
+    }
+    match &m.stop_reason {
+        StopReason::BatteryEmpty => warnings.push(Warning {
+            code: "battery_empty".into(),
+            message: format!(
+                "the battery runs out at {}, before the plan is complete",
+                rfc3339(m.end_time_s)
+            ),
+        }),
+        StopReason::WaypointUnreachable { waypoint, detail } => warnings.push(Warning {
+            code: "waypoint_unreachable".into(),
+            message: format!(
+                "waypoint {waypoint} is unreachable against the mission's mean current: {detail}"
+            ),
+        }),
+        StopReason::MaxDuration { days } => warnings.push(Warning {
+            code: "mission_too_long".into(),
+            message: format!("the plan does not finish within its {days}-day limit"),
+        }),
+        StopReason::Grounded { detail } => warnings.push(Warning {
+            code: "grounded".into(),
+            message: detail.clone(),
+        }),
+        _ => {}
+    }
+    if let Some(s) = steering.filter(|s| !s.solvable) {
+        // One cycle's current (a tide at its peak) may defeat the glider without making the
+        // waypoint unreachable: that is the forecast's long-term call above.
+        warnings.push(Warning {
+            code: "strong_current".into(),
+            message: format!(
+                "over the next cycle the current ({:.2} m/s towards {:.0}°) is stronger than the glider across the bearing {:.0}° to waypoint {}: it steers straight at it and will be set off its track",
+                steering_current.speed_mps(),
+                steering_current.direction_deg(),
+                s.bearing_deg,
+                plan.waypoint_names[s.target_index],
+            ),
+        });
+    }
+    let shallow = result.surfacings.iter().find_map(|r| {
+        let bottom = plan
+            .segments
+            .get(r.segment)
+            .map_or(0.0, |s| plan.cycle_plans[s.navigation].z_bottom_m);
+        inputs
+            .bathymetry
+            .seabed_depth_m(r.position)
+            .filter(|seabed| *seabed > 0.0 && *seabed < bottom)
+            .map(|seabed| (r, seabed, bottom))
+    });
+    if let Some((r, seabed, bottom)) = shallow {
+        warnings.push(Warning {
+            code: "seabed_shallower_than_profile".into(),
+            message: format!(
+                "the seabed ({seabed:.0} m) is shallower than the profile's {bottom:.0} m near {:.4}, {:.4} (dive {}, {})",
+                r.position.lat_deg,
+                r.position.lon_deg,
+                r.dive,
+                rfc3339(r.time_s)
+            ),
+        });
+    }
+    warnings
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::analytic::DeepOcean;
+    use crate::scenarios;
+    use crate::supervision::{CycleCurrent, EnergyReading};
+    use crate::vehicle::seaexplorer::SeaExplorer;
+
+    #[test]
+    fn a_strong_tide_over_one_cycle_does_not_make_the_waypoint_unreachable() {
+        let vehicle = SeaExplorer::default_config();
+        let plan = scenarios::nice_calvi()
+            .validate(&vehicle, "nice-calvi")
+            .unwrap();
+        let still = UniformCurrent(Current::ZERO);
+        let inputs = ForecastInputs {
+            plan: &plan,
+            vehicle: &vehicle,
+            currents: &still,
+            bathymetry: &DeepOcean,
+        };
+        let mut model = ModelState::default();
+        model.assimilate(&plan, &Fix::launch(&plan));
+        let f = forecast(&inputs, &model).unwrap();
+        let launch = f.model.clone();
+        // One cycle through 0.5 m/s straight against the track: a tide at its peak.
+        let (_, bearing) = distance_and_bearing(plan.start, plan.waypoints[plan.segments[0].to].0);
+        let against = (bearing + 180.0).to_radians();
+        let mut model = launch.clone();
+        let fix = Fix {
+            time_s: plan.start_time_s + 3.0 * 3600.0,
+            position: offset_ned(plan.start, 1000.0, 0.0),
+            battery: Some(EnergyReading::from_percent(
+                99.7,
+                None,
+                plan.battery_energy_j,
+            )),
+            dive: 1,
+            segment: None,
+            dead_reckoned: None,
+            glider_current: None,
+            heading_deg: None,
+        };
+        model.assimilate(&plan, &fix);
+        model.currents.cycles.clear();
+        model.currents.add(CycleCurrent {
+            start_s: plan.start_time_s,
+            end_s: fix.time_s,
+            start: plan.start,
+            end: fix.position,
+            depth_m: 1000.0,
+            observed: Current {
+                east_mps: 0.5 * against.sin(),
+                north_mps: 0.5 * against.cos(),
+            },
+        });
+        let f = forecast(&inputs, &model).unwrap();
+        assert!(
+            f.warnings.iter().all(|w| w.code != "waypoint_unreachable"),
+            "{:?}",
+            f.warnings
+        );
+        assert!(f.end.plan_complete, "{}", f.end.stop_reason);
+        assert!(
+            f.current_model.mean_correction.speed_mps() < 0.4,
+            "{:?}",
+            f.current_model
+        );
+        assert!(
+            f.current_model.reason.contains("tidal period"),
+            "{}",
+            f.current_model.reason
+        );
+    }
+}
