@@ -3,187 +3,23 @@
 //! sent it, fed to the model file by file, and every forecast checked against what the glider
 //! really did next. Without the data the tests say so and pass (and fail under `CI=true`).
 //!
-//! The plans are what the pilot would have had: the glider's logged profile (ballasts,
-//! pitches, depths) towards waypoints where its logs show it turned and where its mission
-//! ended. `tests/service/real_replay.rs` replays the same files through the running service.
+//! The plans are what the pilot would have had (`common::real`): the glider's logged profile
+//! towards waypoints where its logs show it turned and where its mission ended.
+//! `tests/service/real_replay.rs` replays the same files through the running service.
 
+mod common;
+
+use common::real::{CycleFiles, RealMission, Truth, sea035, sea046};
 use glidepath::env::Current;
 use glidepath::env::analytic::{DeepOcean, UniformCurrent};
 use glidepath::geo::{GeoPoint, distance_m};
-use glidepath::io::shared_data_dir;
-use glidepath::mission::plan::{
-    CurrentCompensation, Limits, NavigationProfile, PayloadProfile, SensorUse, Waypoint,
-};
-use glidepath::mission::{MissionPlan, ResolvedPlan};
+use glidepath::mission::ResolvedPlan;
 use glidepath::supervision::{
     BuoyancyEstimate, EnergyReading, Fix, Forecast, ForecastInputs, ModelState, forecast,
 };
 use glidepath::vehicle::seaexplorer::SeaExplorer;
-use glidepath::vehicle::seaexplorer::formats::{
-    LogKind, NavRecord, decode_log, log_name, parse_gli, parse_pld1_ctd,
-};
-use glidepath::vehicle::seaexplorer::telemetry::{
-    NavigationCycle, navigation_cycle, payload_densities,
-};
-use glidepath::vehicle::telemetry::DensitySample;
+use glidepath::vehicle::seaexplorer::telemetry::navigation_cycle;
 use glidepath::vehicle::{Phase, Vehicle};
-use std::path::{Path, PathBuf};
-
-/// One cycle's files, read.
-struct CycleFiles {
-    cycle: u32,
-    nav: Vec<NavRecord>,
-    densities: Vec<DensitySample>,
-}
-
-fn read_mission(dir: &Path) -> Vec<CycleFiles> {
-    let mut navs = std::collections::BTreeMap::new();
-    let mut plds = std::collections::BTreeMap::new();
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
-        let name = path.file_name().unwrap().to_str().unwrap().to_string();
-        let Some(n) = log_name(&name) else { continue };
-        let text = decode_log(&name, &std::fs::read(&path).unwrap()).unwrap();
-        match n.kind {
-            LogKind::Navigation => {
-                navs.insert(n.cycle, parse_gli(&text, &name).unwrap());
-            }
-            LogKind::Payload => {
-                plds.insert(
-                    n.cycle,
-                    payload_densities(&parse_pld1_ctd(&text, &name).unwrap()),
-                );
-            }
-        }
-    }
-    navs.into_iter()
-        .map(|(cycle, nav)| CycleFiles {
-            cycle,
-            nav,
-            densities: plds.remove(&cycle).unwrap_or_default(),
-        })
-        .collect()
-}
-
-/// The mission's directory, or `None` (said) without the shared data; under `CI=true` a
-/// missing directory fails.
-fn data(mission: &str) -> Option<PathBuf> {
-    match shared_data_dir() {
-        Some(d) => Some(d.join("seaexplorer").join(mission)),
-        None => {
-            assert!(
-                std::env::var("CI").as_deref() != Ok("true"),
-                "CI=true but the shared data directory is missing"
-            );
-            eprintln!("SKIPPED: no shared data directory; real-mission replays not run");
-            None
-        }
-    }
-}
-
-/// A plan as the pilot would have had it.
-fn plan(
-    name: &str,
-    start: (f64, GeoPoint),
-    waypoints: &[GeoPoint],
-    radius_m: f64,
-    saw: &str,
-    sensors: &[&str],
-) -> MissionPlan {
-    MissionPlan {
-        name: name.into(),
-        start_time: chrono::DateTime::from_timestamp(start.0 as i64 - 60, 0).unwrap(),
-        start: Some(start.1),
-        battery_pack: "li-ion-standard".into(),
-        initial_charge_percent: 95.0,
-        seed: 1,
-        time_step: Default::default(),
-        position_update: Default::default(),
-        current_compensation: CurrentCompensation::default(),
-        limits: Limits {
-            max_duration_days: 10.0,
-            ..Limits::default()
-        },
-        waypoints: waypoints
-            .iter()
-            .enumerate()
-            .map(|(i, p)| Waypoint {
-                name: Some(format!("W{}", i + 1)),
-                lat_deg: p.lat_deg,
-                lon_deg: p.lon_deg,
-                validation_distance_m: radius_m,
-            })
-            .collect(),
-        navigation_profiles: vec![NavigationProfile {
-            name: "logged".into(),
-            vertical_speed_mps: None,
-            pitch_deg: None,
-            ascent_pitch_deg: None,
-            descent_ballast_cc: None,
-            ascent_ballast_cc: None,
-            saw: Some(saw.into()),
-            z_top_m: None,
-            z_bottom_m: None,
-            z_surface_m: 10.0,
-            yos_per_surfacing: 1,
-            surface_time_s: 600.0,
-            altimeter_safety_m: 30.0,
-        }],
-        payload_profiles: vec![PayloadProfile {
-            name: "science".into(),
-            altimeter: true,
-            radio: true,
-            sensors: sensors
-                .iter()
-                .map(|s| SensorUse::Default(s.to_string()))
-                .collect(),
-        }],
-        segments: Vec::new(),
-    }
-}
-
-/// What each file showed: its fix (after dive `cycle − 1`), the arrival at the surface that
-/// opens it, and its dive as logged.
-struct Truth {
-    cycles: Vec<(u32, NavigationCycle, Option<f64>)>,
-}
-
-impl Truth {
-    fn new(files: &[CycleFiles], vehicle: &dyn Vehicle) -> Truth {
-        Truth {
-            cycles: files
-                .iter()
-                .map(|f| {
-                    let arrival = f
-                        .nav
-                        .iter()
-                        .find(|r| matches!(r.nav_state, 115 | 116))
-                        .map(|r| r.time_s);
-                    (
-                        f.cycle,
-                        navigation_cycle(&f.nav, f.cycle, &[], vehicle),
-                        arrival,
-                    )
-                })
-                .collect(),
-        }
-    }
-
-    fn file(&self, cycle: u32) -> Option<&(u32, NavigationCycle, Option<f64>)> {
-        self.cycles.iter().find(|(c, _, _)| *c == cycle)
-    }
-
-    /// Arrival at the surface after a dive (its next file's first surface sample).
-    fn arrival_after(&self, dive: u32) -> Option<f64> {
-        self.file(dive + 1).and_then(|(_, _, a)| *a)
-    }
-
-    fn fix_after(&self, dive: u32) -> Option<GeoPoint> {
-        self.file(dive + 1)
-            .and_then(|(_, c, _)| c.fix)
-            .map(|f| f.position)
-    }
-}
 
 /// One forecast and how it fared.
 struct Scored {
@@ -372,30 +208,19 @@ fn check_common(mission: &str, scored: &[Scored]) {
     }
 }
 
+/// A mission replayed, and its forecasts scored.
+fn replayed(m: &RealMission, vehicle: &SeaExplorer) -> Vec<Scored> {
+    let resolved = m.plan.validate(vehicle, "replay").unwrap();
+    let scored = replay(&resolved, vehicle, &m.files, &m.truth, m.real_end_s);
+    print_table(m.name, &scored);
+    scored
+}
+
 #[test]
 fn sea035_mission_12_forecasts_hold() {
-    let Some(dir) = data("sea035-m12-realtime") else {
-        return;
-    };
-    let files = read_mission(&dir);
     let vehicle = SeaExplorer::default_config();
-    let truth = Truth::new(&files, &vehicle);
-    let fix_in = |file: u32| truth.file(file).and_then(|(_, c, _)| c.fix).unwrap();
-    // From the fix after dive 35, west to where it turned after dive 41, then south-east to
-    // where its mission ended after dive 47 (it then waited at the surface to be recovered).
-    let start = fix_in(36);
-    let p = plan(
-        "SEA035 M12 replay",
-        (start.time_s, start.position),
-        &[fix_in(42).position, fix_in(48).position],
-        2500.0,
-        "saw(PU+20; PD-18; ZT10; ZB700; BU+150; BD-500)",
-        &["GPCTD", "FLBBCD", "Rinko"],
-    );
-    let resolved = p.validate(&vehicle, "replay").unwrap();
-    let real_end = truth.arrival_after(47).unwrap();
-    let scored = replay(&resolved, &vehicle, &files, &truth, real_end);
-    print_table("SEA035 M12", &scored);
+    let Some(m) = sea035(&vehicle) else { return };
+    let scored = replayed(&m, &vehicle);
     check_common("SEA035", &scored);
     // From the 10th surfacing on: the end within 3 % of the remaining time (median), never
     // worse than 15 % or an hour.
@@ -450,29 +275,9 @@ fn sea035_mission_12_forecasts_hold() {
 
 #[test]
 fn sea046_mission_45_forecasts_hold() {
-    let Some(dir) = data("sea046-m45-delayed") else {
-        return;
-    };
-    let files = read_mission(&dir);
     let vehicle = SeaExplorer::default_config();
-    let truth = Truth::new(&files, &vehicle);
-    // Its first file holds no fix: the plan starts at the fix after dive 10 and goes to the
-    // last one, after dive 13 (the shallow yos cover about half a kilometre each).
-    let fix_in = |file: u32| truth.file(file).and_then(|(_, c, _)| c.fix).unwrap();
-    assert!(truth.file(10).unwrap().1.fix.is_none());
-    let start = fix_in(11);
-    let p = plan(
-        "SEA046 M45 replay",
-        (start.time_s, start.position),
-        &[fix_in(14).position],
-        250.0,
-        "saw(PU+18; PD-20; ZT10; ZB135; BU+150; BD-250)",
-        &["GPCTD", "FLBBCD", "Rinko"],
-    );
-    let resolved = p.validate(&vehicle, "replay").unwrap();
-    let real_end = truth.arrival_after(13).unwrap();
-    let scored = replay(&resolved, &vehicle, &files, &truth, real_end);
-    print_table("SEA046 M45", &scored);
+    let Some(m) = sea046(&vehicle) else { return };
+    let scored = replayed(&m, &vehicle);
     assert_eq!(scored.len(), 4, "four files carry a fix");
     check_common("SEA046", &scored);
     // Shallow yos: the next arrival within 5 % of the 45-minute cycle once a dive is logged.

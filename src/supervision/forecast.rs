@@ -173,6 +173,10 @@ pub struct ForecastInputs<'a> {
     pub bathymetry: &'a dyn Bathymetry,
 }
 
+/// Dives this much shallower than planned are turning early (on the seabed, or a pilot's
+/// change), m; shallower differences are the glider's overshoot and the depth sensor.
+const SHALLOW_TURN_MARGIN_M: f64 = 15.0;
+
 /// A cycle of this length is assumed before the model has predicted one, s.
 const DEFAULT_CYCLE_S: f64 = 3.0 * 3600.0;
 
@@ -205,6 +209,19 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
     }
     if let Some(b) = model.buoyancy.as_ref().and_then(|b| b.surface_ballast_cc()) {
         plan = plan.with_surface_ballast(b);
+    }
+    // Over a shelf the glider turns on its altimeter well above the planned depth; where the
+    // bathymetry does not show that seabed, the forecast dives as deep as the recent dives did.
+    if let Some(z) = model.buoyancy.as_ref().and_then(|b| b.turn_depth_m()) {
+        let here = model.last_fix.map(|f| f.position);
+        for c in &mut plan.cycle_plans {
+            let explained = here
+                .and_then(|p| inputs.bathymetry.seabed_depth_m(p))
+                .is_some_and(|seabed| seabed - c.altimeter_safety_m < z + SHALLOW_TURN_MARGIN_M);
+            if z + SHALLOW_TURN_MARGIN_M < c.z_bottom_m && z > c.z_top_m && !explained {
+                c.z_bottom_m = z;
+            }
+        }
     }
     let plan = plan;
     // The glider as seen: its logged glides (the consumption factor comes in below).
@@ -660,6 +677,54 @@ mod tests {
     use crate::scenarios;
     use crate::supervision::{CycleCurrent, EnergyReading};
     use crate::vehicle::seaexplorer::SeaExplorer;
+
+    #[test]
+    fn over_a_shelf_the_forecast_dives_as_deep_as_the_logged_dives() {
+        let vehicle = SeaExplorer::default_config();
+        let plan = scenarios::nice_calvi()
+            .validate(&vehicle, "nice-calvi")
+            .unwrap();
+        let still = UniformCurrent(Current::ZERO);
+        let inputs = ForecastInputs {
+            plan: &plan,
+            vehicle: &vehicle,
+            currents: &still,
+            bathymetry: &DeepOcean,
+        };
+        let mut model = ModelState::default();
+        model.assimilate(&plan, &Fix::launch(&plan));
+        let planned = forecast(&inputs, &model).unwrap().next_dive.unwrap();
+        assert!(planned.max_depth_m > 900.0, "{planned:?}");
+        // Two logged dives turned at 60 m (the altimeter over a shelf the bathymetry lacks).
+        let mut learned = crate::supervision::BuoyancyEstimate::new(Default::default());
+        for n in 1..=2 {
+            learned.add_dive(&crate::vehicle::telemetry::MeasuredDive {
+                dive: n,
+                start_s: 0.0,
+                end_s: 1.0,
+                max_depth_m: 60.0,
+                phases: Vec::new(),
+                glides: Vec::new(),
+                through_water_m: None,
+                dead_reckoning_coverage: 0.0,
+                glide_bins: Vec::new(),
+                glider_dead_reckoned_end: None,
+                voltage_v: None,
+            });
+        }
+        model.buoyancy = Some(learned);
+        let shelf = forecast(&inputs, &model).unwrap().next_dive.unwrap();
+        assert!((shelf.max_depth_m - 60.0).abs() < 5.0, "{shelf:?}");
+        assert!(shelf.underwater_s < 0.2 * planned.underwater_s);
+        // A bathymetry that shows the shelf leaves the turn to the altimeter model.
+        let flat = crate::env::analytic::FlatSeabed { depth_m: 95.0 };
+        let with_seabed = ForecastInputs {
+            bathymetry: &flat,
+            ..inputs
+        };
+        let seen = forecast(&with_seabed, &model).unwrap().next_dive.unwrap();
+        assert!((seen.max_depth_m - 65.0).abs() < 5.0, "{seen:?}");
+    }
 
     #[test]
     fn a_strong_tide_over_one_cycle_does_not_make_the_waypoint_unreachable() {

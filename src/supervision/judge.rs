@@ -24,6 +24,8 @@ pub struct UsedFix {
     pub time_s: f64,
     pub position: GeoPoint,
     pub dive: u32,
+    /// A report's fix (`false`: the plan's launch, which a first fix before any dive updates).
+    pub reported: bool,
 }
 
 /// Bounds of what is physically possible.
@@ -169,7 +171,7 @@ pub fn judge_fix(
         if time_s <= n.time_s {
             return Verdict::Late { newest_s: n.time_s };
         }
-        if dive <= n.dive {
+        if dive <= n.dive && (n.reported || dive < n.dive) {
             return Verdict::Repeat {
                 dive,
                 newest_dive: n.dive,
@@ -178,6 +180,10 @@ pub fn judge_fix(
         }
         // Each dive takes about a cycle: a fix dated far beyond what its dive count allows
         // has a wrong clock (a dive count jump of many is a gap in the reports, and allowed).
+        // The plan's launch is no report: a glider may start hours or days after its plan.
+        if !n.reported {
+            return Verdict::Use;
+        }
         let cycles = (dive - n.dive) as f64;
         let cycle = cycle_s.unwrap_or(12.0 * 3600.0);
         let allowed_s = 3.0 * cycles * cycle + 12.0 * 3600.0;
@@ -257,6 +263,7 @@ mod tests {
                 time_s: T + i as f64 * 3.0 * H,
                 position: offset_ned(p0(), i as f64 * 3000.0, 0.0),
                 dive: i,
+                reported: true,
             })
             .collect()
     }
@@ -285,6 +292,7 @@ mod tests {
             time_s: last.time_s + 3.0 * H,
             position: near,
             dive: 4,
+            reported: true,
         });
         // Reports gone missing: dive 9 fifteen hours later is fine.
         let v = judge_fix(
@@ -351,6 +359,7 @@ mod tests {
             time_s: T,
             position: p0(),
             dive: 1,
+            reported: true,
         };
         let fix = offset_ned(p0(), 3000.0, 500.0);
         let dr = offset_ned(p0(), 3000.0, 0.0);

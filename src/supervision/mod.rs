@@ -201,7 +201,11 @@ impl ModelState {
             waypoints_passed: 0,
             dead_reckoning_rejected: None,
         };
-        let previous = self.last_fix.filter(|p| fix.time_s > p.time_s);
+        // The cycle since the previous fix, if the glider dived since (a second fix at the
+        // surface, or the real launch fix after the plan's, only moves the start).
+        let previous = self
+            .last_fix
+            .filter(|p| fix.time_s > p.time_s && fix.dive > p.dive);
         let segment_before = self.segment;
         match fix.segment {
             Some(s) => self.segment = s.min(plan.segments.len()),
@@ -232,7 +236,7 @@ impl ModelState {
                     && d.end_s <= fix.time_s + DIVE_MATCH_SLACK_S
             })
         });
-        let mut reading_usable = previous.is_none();
+        let mut reading_usable = self.last_fix.is_none_or(|p| p.dive == fix.dive);
         if let Some(prev) = previous {
             let dt = fix.time_s - prev.time_s;
             // Dead reckoning of the cycle, best source first; a glider's own position that no
@@ -241,6 +245,7 @@ impl ModelState {
                 time_s: prev.time_s,
                 position: prev.position,
                 dive: prev.dive,
+                reported: true,
             };
             let mut plausible =
                 |dr: GeoPoint, source: CurrentSource| match judge::judge_dead_reckoned(

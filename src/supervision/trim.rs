@@ -103,6 +103,9 @@ pub struct BuoyancyEstimate {
     /// How the glider glided in its recent dives, by direction and depth.
     #[serde(default)]
     pub glides: LoggedGlides,
+    /// The deepest point of each recent dive, m, newest last.
+    #[serde(default)]
+    pub max_depths_m: Vec<f64>,
 }
 
 /// Weight of a dive's glides per dive since: the forecast flies like the last few dives.
@@ -137,6 +140,7 @@ impl BuoyancyEstimate {
             surface_times_s: Vec::new(),
             surface_ballasts_cc: Vec::new(),
             glides: LoggedGlides::default(),
+            max_depths_m: Vec::new(),
         }
     }
 
@@ -144,6 +148,12 @@ impl BuoyancyEstimate {
     pub fn add_dive(&mut self, dive: &MeasuredDive) {
         self.dives += 1;
         self.glides.add_dive(dive, GLIDE_FORGETTING);
+        if dive.max_depth_m.is_finite() && dive.max_depth_m > 0.0 {
+            self.max_depths_m.push(dive.max_depth_m);
+            if self.max_depths_m.len() > 4 * RECENT_SURFACINGS {
+                self.max_depths_m.remove(0);
+            }
+        }
         for w in &dive.glides {
             if let Some(tw) = trim_window(dive.dive, w) {
                 self.windows.push(tw);
@@ -216,6 +226,12 @@ impl BuoyancyEstimate {
     /// The median surface ballast of the recent logged surfacings, once there are two.
     pub fn surface_ballast_cc(&self) -> Option<f64> {
         Self::recent_median(&self.surface_ballasts_cc)
+    }
+
+    /// How deep the recent dives went (median), once there are two: over a shelf the altimeter
+    /// turns the glider well above its planned depth.
+    pub fn turn_depth_m(&self) -> Option<f64> {
+        Self::recent_median(&self.max_depths_m)
     }
 
     /// The density the fit and the forecast use at a depth.
@@ -371,7 +387,10 @@ mod tests {
         let mut e = BuoyancyEstimate::new(BuoyancyPrior::default());
         let before = e.fit(config);
         // Without dives the configuration stands.
-        assert!((before.terms.trim_cc - config.trim_cc).abs() < 1e-9, "{before:?}");
+        assert!(
+            (before.terms.trim_cc - config.trim_cc).abs() < 1e-9,
+            "{before:?}"
+        );
         assert!((before.terms.depth_cc_per_m - config.depth_cc_per_m).abs() < 1e-12);
         for n in 1..=5 {
             e.add_dive(&dive_of(n, &truth));

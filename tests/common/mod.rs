@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests: small plans built in code, and vehicles.
 #![allow(dead_code)]
 
+pub mod real;
+
 use glidepath::dive::TimeStep;
 use glidepath::geo::{GeoPoint, destination};
 use glidepath::mission::MissionPlan;

@@ -192,6 +192,32 @@ impl TestServer {
             .await
     }
 
+    /// POST of raw bytes (a telemetry file), with the `Glidepath-Duplicate` header's value.
+    pub async fn post_bytes(
+        &self,
+        token: &str,
+        path: &str,
+        bytes: Vec<u8>,
+    ) -> (StatusCode, Value, bool) {
+        let resp = self
+            .http
+            .post(format!("{}{path}", self.base))
+            .bearer_auth(token)
+            .header(reqwest::header::CONTENT_TYPE, "application/octet-stream")
+            .body(bytes)
+            .send()
+            .await
+            .expect("request sent");
+        let status = resp.status();
+        let duplicate = resp
+            .headers()
+            .get("glidepath-duplicate")
+            .is_some_and(|v| v == "true");
+        let text = resp.text().await.unwrap();
+        let value = serde_json::from_str(&text).unwrap_or(Value::String(text));
+        (status, value, duplicate)
+    }
+
     /// POST that must succeed.
     pub async fn ok_post(&self, token: &str, path: &str, body: &Value) -> Value {
         let (s, v) = self.post(token, path, body).await;

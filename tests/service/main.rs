@@ -5,6 +5,8 @@
 //! scratch cluster started with `.ci/start-postgres` when PostgreSQL 15 is installed. Without
 //! either the PostgreSQL variants say so and pass, except under `CI=true`, where they fail.
 
+#[path = "../common/mod.rs"]
+mod common;
 mod harness;
 
 mod api;
@@ -12,5 +14,7 @@ mod auth;
 mod internal_model;
 mod jobs;
 mod msn_missions;
+mod real_replay;
 mod resilience;
 mod review_findings;
+mod telemetry;

@@ -350,6 +350,16 @@ pub(crate) fn check(
 /// The fixes the model has used: the stored reports not set aside, and the model's last fix
 /// (the launch, before any report).
 fn used_fixes(history: &[SurfacingRow], model: &ModelState) -> Vec<UsedFix> {
+    let reports: Vec<UsedFix> = history
+        .iter()
+        .filter(|s| s.flag.is_none())
+        .map(|s| UsedFix {
+            time_s: s.time_s,
+            position: GeoPoint::new(s.lat_deg, s.lon_deg),
+            dive: s.dive.clamp(0, u32::MAX as i64) as u32,
+            reported: true,
+        })
+        .collect();
     model
         .last_fix
         .iter()
@@ -357,17 +367,10 @@ fn used_fixes(history: &[SurfacingRow], model: &ModelState) -> Vec<UsedFix> {
             time_s: f.time_s,
             position: f.position,
             dive: f.dive,
+            // The model's fix is a report's unless no report was used yet (the launch).
+            reported: !reports.is_empty(),
         })
-        .chain(
-            history
-                .iter()
-                .filter(|s| s.flag.is_none())
-                .map(|s| UsedFix {
-                    time_s: s.time_s,
-                    position: GeoPoint::new(s.lat_deg, s.lon_deg),
-                    dive: s.dive.clamp(0, u32::MAX as i64) as u32,
-                }),
-        )
+        .chain(reports.iter().copied())
         .collect()
 }
 
