@@ -262,7 +262,7 @@ pub fn telemetry_order(files: &[PathBuf]) -> Result<Vec<PathBuf>> {
             bad.join(", ")
         );
     }
-    named.sort_by(|a, b| a.0.cmp(&b.0));
+    named.sort_by_key(|a| a.0);
     Ok(named.into_iter().map(|(_, f)| f).collect())
 }
 
