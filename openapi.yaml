@@ -1645,7 +1645,6 @@ components:
       required:
       - factor
       - cycles
-      - readings
       properties:
         cycles:
           type: integer
@@ -1800,11 +1799,8 @@ components:
       - mission_id
       - created_at
       - trigger
-      - start
-      - current_model
       - field_correction
       - energy_calibration
-      - surface_time_s
       - waypoints
       - end
       - warnings
@@ -1853,7 +1849,7 @@ components:
           $ref: '#/components/schemas/ForecastStart'
           description: |-
             Where the forecast starts: the fix, or (from a telemetry file) the end of the dive
-            logged after it, dead-reckoned.
+            logged after it, dead-reckoned. (Absent from forecasts stored before it was given.)
         steering:
           oneOf:
           - type: 'null'

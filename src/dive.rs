@@ -61,6 +61,8 @@ pub struct CyclePlan {
     pub buoyancy: BuoyancyTerms,
     pub descent_law: GlideLaw,
     pub ascent_law: GlideLaw,
+    /// How the glider sinks through its first inflection (steeper than its glide).
+    pub first_inflection_law: GlideLaw,
     pub transitions: TransitionDurations,
     /// Top turn-around depth between yos of a multi-yo dive, m.
     pub z_top_m: f64,
@@ -75,18 +77,138 @@ pub struct CyclePlan {
     pub altimeter_safety_m: f64,
 }
 
-/// Payload power per phase and which navigation devices the payload profile turns on.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// Payload power by navigation phase and depth, and which navigation devices the payload
+/// profile turns on.
+///
+/// The sensors' watts per phase come in depth bands (sensors that acquire in depth zones draw
+/// different powers at different depths): sorted by depth, each band from the previous band's
+/// limit (exclusive; the surface for the first) down to its own (inclusive), the last one
+/// unbounded. Built once when a plan is resolved; a payload without depth zones has one band,
+/// which [`PayloadPower::sensors_w_at`] reads without a search.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PayloadPower {
-    /// W, indexed like [`Phase::ALL`].
-    pub sensors_w: [f64; 6],
+    /// Never empty; the last band's limit is `f64::INFINITY`.
+    bands: Vec<PayloadBand>,
     pub altimeter_on: bool,
     pub radio_on: bool,
 }
 
+/// The sensors' power in one depth band of a [`PayloadPower`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PayloadBand {
+    /// Deepest depth of the band, m (inclusive); `f64::INFINITY` (serialised as `null`) for the
+    /// last band.
+    #[serde(serialize_with = "finite_or_null")]
+    pub until_depth_m: f64,
+    /// W, indexed like [`Phase::ALL`].
+    pub sensors_w: [f64; 6],
+}
+
+fn finite_or_null<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if v.is_finite() {
+        s.serialize_some(v)
+    } else {
+        s.serialize_none()
+    }
+}
+
 impl PayloadPower {
+    /// The same watts at every depth: one band.
+    pub fn uniform(sensors_w: [f64; 6], altimeter_on: bool, radio_on: bool) -> Self {
+        Self {
+            bands: vec![PayloadBand {
+                until_depth_m: f64::INFINITY,
+                sensors_w,
+            }],
+            altimeter_on,
+            radio_on,
+        }
+    }
+
+    /// Watts by depth band, `(until_depth_m, W per phase)`, in any order: sorted, neighbours of
+    /// the same watts merged. The deepest limit must be `f64::INFINITY` (the band beyond every
+    /// zone), every limit a depth (not NaN), no limit given twice.
+    pub fn banded(
+        bands: impl IntoIterator<Item = (f64, [f64; 6])>,
+        altimeter_on: bool,
+        radio_on: bool,
+    ) -> Result<Self, String> {
+        let mut given: Vec<PayloadBand> = bands
+            .into_iter()
+            .map(|(until_depth_m, sensors_w)| PayloadBand {
+                until_depth_m,
+                sensors_w,
+            })
+            .collect();
+        if let Some(b) = given.iter().find(|b| b.until_depth_m.is_nan()) {
+            return Err(format!("a band's depth limit is not a number: {b:?}"));
+        }
+        given.sort_by(|a, b| a.until_depth_m.total_cmp(&b.until_depth_m));
+        if let Some(w) = given
+            .windows(2)
+            .find(|w| w[0].until_depth_m == w[1].until_depth_m)
+        {
+            return Err(format!(
+                "the depth limit {} m is given to two bands",
+                w[0].until_depth_m
+            ));
+        }
+        match given.last() {
+            Some(last) if last.until_depth_m == f64::INFINITY => {}
+            _ => return Err("the deepest band must be unbounded (f64::INFINITY)".into()),
+        }
+        // A band drawing what the next one draws adds nothing: it is absorbed by the next.
+        let mut bands: Vec<PayloadBand> = Vec::with_capacity(given.len());
+        for band in given.into_iter().rev() {
+            match bands.last() {
+                Some(deeper) if deeper.sensors_w == band.sensors_w => {}
+                _ => bands.push(band),
+            }
+        }
+        bands.reverse();
+        Ok(Self {
+            bands,
+            altimeter_on,
+            radio_on,
+        })
+    }
+
+    /// The depth bands, shallowest first, the last unbounded.
+    pub fn bands(&self) -> &[PayloadBand] {
+        &self.bands
+    }
+
+    /// The sensors' power in a phase at a depth, W.
+    pub fn sensors_w_at(&self, phase: Phase, depth_m: f64) -> f64 {
+        let k = phase_index(phase);
+        match self.bands.as_slice() {
+            [only] => only.sensors_w[k],
+            bands => bands
+                .iter()
+                .find(|b| depth_m <= b.until_depth_m)
+                .or(bands.last())
+                .map_or(0.0, |b| b.sensors_w[k]),
+        }
+    }
+
+    /// The most the sensors draw in a phase at any depth, W (with one band, its power).
     pub fn sensors_w(&self, phase: Phase) -> f64 {
-        self.sensors_w[phase_index(phase)]
+        let k = phase_index(phase);
+        self.bands
+            .iter()
+            .map(|b| b.sensors_w[k])
+            .fold(0.0, f64::max)
+    }
+
+    /// Every sensor power multiplied by `factor`.
+    pub fn scaled(&self, factor: f64) -> Self {
+        let mut scaled = self.clone();
+        for band in &mut scaled.bands {
+            for w in &mut band.sensors_w {
+                *w *= factor;
+            }
+        }
+        scaled
     }
 }
 
@@ -315,11 +437,7 @@ enum LegMotion {
     /// sinks while it is heavy and rises while it is light, at the speed of the glide that net
     /// buoyancy gives, and makes no headway while its pitch changes. Net buoyancies at the
     /// surface (ballast plus trim), cc.
-    Ramp {
-        from_cc: f64,
-        to_cc: f64,
-        pump_s: f64,
-    },
+    Ramp(BallastRamp),
     /// 115: from the surfacing depth to the surface over the phase, gliding while it pumps.
     Rise,
 }
@@ -334,6 +452,28 @@ struct Leg {
     vertical_mps: f64,
     pumping: bool,
     motion: LegMotion,
+}
+
+/// An inflection's ballast ramp: net buoyancies at the surface (ballast plus trim) from and
+/// to, cc, over the pumping time, s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct BallastRamp {
+    from_cc: f64,
+    to_cc: f64,
+    pump_s: f64,
+    /// The first inflection at the surface (sinks along `first_inflection_law`).
+    first: bool,
+}
+
+impl BallastRamp {
+    /// The net buoyancy at the surface `t` s into the inflection, cc.
+    fn net_at(&self, t: f64) -> f64 {
+        if self.pump_s > 0.0 {
+            self.from_cc + (self.to_cc - self.from_cc) * (t / self.pump_s).clamp(0.0, 1.0)
+        } else {
+            self.to_cc
+        }
+    }
 }
 
 /// Longest step in depth of a glide at a ballast, m: its speed changes with the water's density,
@@ -368,10 +508,21 @@ impl CyclePlan {
 
     /// The vertical speed (positive down) of an inflection at a net buoyancy at the surface
     /// (ballast plus trim): sinking while the net buoyancy is negative, rising while positive.
-    fn inflection_vertical_mps(&self, surface_net_cc: f64, depth_m: f64, density: f64) -> f64 {
+    fn inflection_vertical_mps(
+        &self,
+        surface_net_cc: f64,
+        depth_m: f64,
+        density: f64,
+        first: bool,
+    ) -> f64 {
         let net = surface_net_cc + self.buoyancy.depth_offset_cc(depth_m, density);
+        let sink = if first {
+            &self.first_inflection_law
+        } else {
+            &self.descent_law
+        };
         if net < 0.0 {
-            self.descent_law.speeds_mps(-net).1
+            sink.speeds_mps(-net).1
         } else {
             -self.ascent_law.speeds_mps(net).1
         }
@@ -384,9 +535,7 @@ impl CyclePlan {
     /// held over the step). At the surface a buoyant glider floats instead of rising.
     fn inflection_mean_vertical_mps(
         &self,
-        from_cc: f64,
-        to_cc: f64,
-        pump_s: f64,
+        ramp: &BallastRamp,
         (t0, t1): (f64, f64),
         depth_m: f64,
         density: f64,
@@ -397,7 +546,12 @@ impl CyclePlan {
         }
         let offset = self.buoyancy.depth_offset_cc(depth_m, density);
         let floating = depth_m <= 0.0;
-        let k_down = (self.descent_law.speed2_per_cc).sqrt() * self.descent_law.sin_glide;
+        let sink = if ramp.first {
+            &self.first_inflection_law
+        } else {
+            &self.descent_law
+        };
+        let k_down = (sink.speed2_per_cc).sqrt() * sink.sin_glide;
         let k_up = (self.ascent_law.speed2_per_cc).sqrt() * self.ascent_law.sin_glide;
         // w(net) and its antiderivative in net.
         let w = |net: f64| {
@@ -418,23 +572,17 @@ impl CyclePlan {
                 -2.0 / 3.0 * k_up * net.powf(1.5)
             }
         };
-        let ballast_at = |t: f64| {
-            if pump_s > 0.0 {
-                from_cc + (to_cc - from_cc) * (t / pump_s).clamp(0.0, 1.0)
-            } else {
-                to_cc
-            }
-        };
+        let pump_s = ramp.pump_s.max(0.0);
         let rate = if pump_s > 0.0 {
-            (to_cc - from_cc) / pump_s
+            (ramp.to_cc - ramp.from_cc) / pump_s
         } else {
             0.0
         };
         // The pumping part of the step, then the part after it at the final ballast.
-        let (p0, p1) = (t0.min(pump_s.max(0.0)), t1.min(pump_s.max(0.0)));
+        let (p0, p1) = (t0.min(pump_s), t1.min(pump_s));
         let mut dz = 0.0;
         if p1 > p0 {
-            let (n0, n1) = (ballast_at(p0) + offset, ballast_at(p1) + offset);
+            let (n0, n1) = (ramp.net_at(p0) + offset, ramp.net_at(p1) + offset);
             dz += if rate.abs() > 1e-12 {
                 (g(n1) - g(n0)) / rate
             } else {
@@ -443,7 +591,7 @@ impl CyclePlan {
         }
         let held = t1 - t0.max(p1);
         if held > 0.0 {
-            dz += w(to_cc + offset) * held;
+            dz += w(ramp.to_cc + offset) * held;
         }
         dz / dt
     }
@@ -555,11 +703,12 @@ fn legs(plan: &CyclePlan) -> Vec<Leg> {
             horizontal_mps: 0.0,
             vertical_mps: 0.0,
             pumping: true,
-            motion: LegMotion::Ramp {
+            motion: LegMotion::Ramp(BallastRamp {
                 from_cc: from_cc + trim_up,
                 to_cc: down.ballast_cc + trim_down,
                 pump_s,
-            },
+                first: yo == 0,
+            }),
         });
         legs.push(Leg {
             phase: Phase::Descent,
@@ -580,11 +729,12 @@ fn legs(plan: &CyclePlan) -> Vec<Leg> {
             horizontal_mps: 0.0,
             vertical_mps: 0.0,
             pumping: true,
-            motion: LegMotion::Ramp {
+            motion: LegMotion::Ramp(BallastRamp {
                 from_cc: down.ballast_cc + trim_down,
                 to_cc: up.ballast_cc + trim_up,
                 pump_s: t.inflect_up_pump_s,
-            },
+                first: false,
+            }),
         });
         let top = if yo + 1 == sr {
             plan.z_surface_m
@@ -742,19 +892,10 @@ pub fn simulate_cycle(
                         None => model,
                     }
                 }
-                LegMotion::Ramp {
-                    from_cc,
-                    to_cc,
-                    pump_s,
-                } => {
-                    let f = if pump_s > 0.0 {
-                        (in_leg_s / pump_s).clamp(0.0, 1.0)
-                    } else {
-                        1.0
-                    };
+                LegMotion::Ramp(ramp) => {
                     let rho = env.density.density_kg_m3(time_s, depth, position);
                     let w =
-                        plan.inflection_vertical_mps(from_cc + (to_cc - from_cc) * f, depth, rho);
+                        plan.inflection_vertical_mps(ramp.net_at(in_leg_s), depth, rho, ramp.first);
                     // Floating at the surface, it cannot rise further.
                     (0.0, if depth <= 0.0 { w.max(0.0) } else { w })
                 }
@@ -879,19 +1020,13 @@ pub fn simulate_cycle(
             };
             let (horizontal_mps, vertical_mps) = match leg.motion {
                 LegMotion::Fixed | LegMotion::Rise => (u_now, w_now),
-                LegMotion::Ramp {
-                    from_cc,
-                    to_cc,
-                    pump_s,
-                } => {
+                LegMotion::Ramp(ramp) => {
                     // The exact mean over the step of a glide following a linear ballast ramp.
                     let rho = env
                         .density
                         .density_kg_m3(state.time_s, depth_m, state.position);
                     let w = plan.inflection_mean_vertical_mps(
-                        from_cc,
-                        to_cc,
-                        pump_s,
+                        &ramp,
                         (time_in_leg_s, time_in_leg_s + dt),
                         depth_m,
                         rho,
@@ -992,7 +1127,9 @@ pub fn simulate_cycle(
             };
             let nav = vehicle.navigation_power(&activity);
             let used_before_j = state.energy.total_j();
-            state.energy.add(&nav, payload.sensors_w(leg.phase), dt);
+            state
+                .energy
+                .add(&nav, payload.sensors_w_at(leg.phase, mid_depth_m), dt);
             let used_after_j = state.energy.total_j();
             for (crossed, &level_j) in threshold_crossed_s
                 .iter_mut()

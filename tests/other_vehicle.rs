@@ -38,6 +38,7 @@ impl WingedGlider {
             sensors: ["FLBBCD", "GPCTD", "Legato", "Rinko"]
                 .iter()
                 .map(|n| Sensor {
+                    aliases: Vec::new(),
                     name: n.to_string(),
                     kind: String::new(),
                     power_w: 0.2,
@@ -80,6 +81,7 @@ impl Vehicle for WingedGlider {
             surfacing_pump_s: 20.0,
             surfacing_s: 40.0,
             surface_ballast_cc: 600.0,
+            first_inflection_pitch_deg: None,
         }
     }
     fn turning_radius_m(&self) -> f64 {

@@ -269,8 +269,109 @@ fn single_waypoint_and_start_errors_name_the_field() {
     );
 }
 
+const ZONES_EXAMPLE: &str = include_str!("../examples/payload-zones.toml");
+
+#[test]
+fn the_payload_zones_example_costs_its_schedule() {
+    use glidepath::vehicle::Phase;
+    let plan = MissionPlan::parse(
+        ZONES_EXAMPLE,
+        PlanFormat::Toml,
+        "examples/payload-zones.toml",
+    )
+    .unwrap();
+    let r = plan
+        .validate(
+            &SeaExplorer::default_config(),
+            "examples/payload-zones.toml",
+        )
+        .unwrap();
+    let p = &r.payloads[0];
+    let limits: Vec<f64> = p.bands().iter().map(|b| b.until_depth_m).collect();
+    assert_eq!(limits, [200.0, 500.0, 1000.0, f64::INFINITY]);
+    // GPCTD 0.24 W, FLBBCD 0.6 W, Rinko 0.1 W, Legato 0.02 W (config/seaexplorer.toml).
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    let up = |z: f64| p.sensors_w_at(Phase::Ascent, z);
+    assert!(close(up(100.0), 0.24 + 0.6 / 2.0 + 0.1 * 8.0 / 20.0 + 0.02));
+    assert!(close(up(300.0), 0.24 + 0.1 * 8.0 / 20.0 + 0.02));
+    assert!(close(up(800.0), 0.24 + 0.1 * 8.0 / 60.0 + 0.02));
+    assert!(close(p.sensors_w_at(Phase::Descent, 800.0), 0.24 + 0.02));
+    assert!(close(p.sensors_w_at(Phase::Surface, 0.0), 0.02));
+}
+
+#[test]
+fn zone_errors_name_the_file_and_the_field() {
+    let base = scenarios::NICE_CALVI_TOML;
+    let sensors = "sensors = [\"FLBBCD\", \"GPCTD\", \"Legato\", \"Rinko\"]";
+    let with = |s: &str| base.replace(sensors, &format!("sensors = {s}"));
+    expect_error(
+        &with(
+            r#"["GPCTD", { name = "Rinko", zones = [{ until_depth_m = 300, phases = [] }, { until_depth_m = 200, phases = [] }] }]"#,
+        ),
+        &[
+            "payload_profiles[0] ('science').sensors[1].zones[1].until_depth_m",
+            "300 m",
+        ],
+    );
+    expect_error(
+        &with(r#"[{ name = "GPCTD", zones = [{ until_depth_m = 300, phases = ["down"] }] }]"#),
+        &["sensors[0].zones[0].phases[0]", "'down'", "descent"],
+    );
+    expect_error(
+        &with(
+            r#"[{ name = "GPCTD", zones = [{ until_depth_m = 300, phases = [], every_yos = 0 }] }]"#,
+        ),
+        &["sensors[0].zones[0].every_yos"],
+    );
+    expect_error(
+        &with(r#"[{ name = "GPCTD", zones = [{ until_depth_m = 300 }] }]"#),
+        &["sensors[0].zones[0]", "phases", "line 61"],
+    );
+    expect_error(
+        &with(
+            r#"[{ name = "GPCTD", zones = [{ until_depth_m = 300, phases = [] }], always_on = "yes" }]"#,
+        ),
+        &["sensors[0].always_on"],
+    );
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    #[test]
+    fn any_numbers_in_a_zone_give_a_plan_or_an_error(
+        depths in prop::collection::vec(prop::num::f64::ANY, 0..4),
+        period in prop::num::f64::ANY, warm_up in prop::num::f64::ANY, yos in any::<u32>(),
+        always_on in any::<bool>(),
+    ) {
+        use glidepath::mission::plan::{SensorUse, SensorZone};
+        use glidepath::vehicle::Phase;
+        let mut plan = scenarios::nice_calvi();
+        plan.payload_profiles[0].sensors.push(SensorUse::Zones {
+            name: "GPCTD".into(),
+            zones: depths
+                .iter()
+                .map(|&d| SensorZone {
+                    until_depth_m: d,
+                    phases: vec!["descent".into(), "other".into()],
+                    period_s: period,
+                    every_yos: yos,
+                    warm_up_s: warm_up,
+                })
+                .collect(),
+            always_on,
+        });
+        if let Ok(r) = plan.validate(&SeaExplorer::default_config(), "random") {
+            let p = &r.payloads[0];
+            prop_assert_eq!(p.bands().last().map(|b| b.until_depth_m), Some(f64::INFINITY));
+            for phase in Phase::ALL {
+                for z in [0.0, 1.0, 1e3, 1e9] {
+                    let w = p.sensors_w_at(phase, z);
+                    prop_assert!(w.is_finite() && w >= 0.0);
+                }
+            }
+        }
+    }
 
     #[test]
     fn random_bytes_never_panic(text in "\\PC{0,400}") {

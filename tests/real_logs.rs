@@ -644,3 +644,156 @@ fn calibrate_fits_a_log_written_with_only_the_needed_columns() {
         "{warnings:?}"
     );
 }
+
+/// Median duration and depth change of a phase over a mission's logged dives (timed from its
+/// first sample to the first sample after it).
+fn logged_phase(logs: &[NavLog], mission: &str, phase: glidepath::vehicle::Phase) -> (f64, f64) {
+    use glidepath::vehicle::seaexplorer::telemetry::{HeadingReference, flight_samples};
+    use glidepath::vehicle::telemetry::phase_timings;
+    let (mut durations, mut changes) = (Vec::new(), Vec::new());
+    for l in logs.iter().filter(|l| l.mission == mission) {
+        let samples = flight_samples(&l.records, HeadingReference::True);
+        let timings = phase_timings(&samples);
+        // Whole phases only: not the first or last run of a file (cut by the file boundary),
+        // not the surface waits and aborts of a mission's end (shallower than 50 m).
+        let max_depth = l.records.iter().map(|r| r.depth_m).fold(0.0, f64::max);
+        if max_depth < 50.0 {
+            continue;
+        }
+        for t in timings.iter().skip(1).take(timings.len().saturating_sub(2)) {
+            if t.phase == phase {
+                durations.push(t.duration_s);
+                changes.push(t.depth_change_m);
+            }
+        }
+    }
+    assert!(
+        durations.len() >= 3,
+        "{mission} {phase:?}: {} runs",
+        durations.len()
+    );
+    (
+        glidepath::stats::median(&mut durations),
+        glidepath::stats::median(&mut changes),
+    )
+}
+
+#[test]
+fn the_surfacing_the_first_inflection_and_the_bottom_turn_move_as_logged() {
+    use glidepath::dive::{CycleCommand, GliderState, StepRecord, simulate_cycle};
+    use glidepath::env::Environment;
+    use glidepath::env::analytic::{DeepOcean, still_water};
+    use glidepath::geo::GeoPoint;
+    use glidepath::mission::{MissionPlan, PlanFormat};
+    use glidepath::vehicle::Phase;
+    let Some(logs) = logs() else { return };
+    // Each mission's logged profile, trim (the calibration's) and surface setting (its 116
+    // ballast): the shipped vehicle otherwise.
+    for (mission, saw, trim_cc, surface_cc) in [
+        (
+            "sea035.12",
+            "saw(PU+20; PD-18; ZT10; ZB700; BU+150; BD-500)",
+            143.7,
+            330.0,
+        ),
+        (
+            "sea046.45",
+            "saw(PU+18; PD-20; ZT10; ZB135; BU+150; BD-250)",
+            14.0,
+            505.0,
+        ),
+    ] {
+        let mut config = SeaExplorer::default_config().config().clone();
+        if let Hydrodynamics::SteadyGlide(m) = &mut config.hydrodynamics {
+            m.trim_cc = trim_cc;
+        }
+        config.buoyancy.surface_ballast_cc = surface_cc;
+        let glider = SeaExplorer::new(config);
+        let plan = MissionPlan::parse(
+            &format!(
+                r#"name = "t"
+start_time = "2024-01-01T00:00:00Z"
+battery_pack = "li-ion-standard"
+start = {{ lat_deg = 50.0, lon_deg = -130.0 }}
+[[waypoints]]
+lat_deg = 50.5
+lon_deg = -130.0
+validation_distance_m = 500.0
+[[navigation_profiles]]
+name = "logged"
+saw = "{saw}"
+[[payload_profiles]]
+name = "p"
+"#
+            ),
+            PlanFormat::Toml,
+            "t",
+        )
+        .unwrap()
+        .validate(&glider, "t")
+        .unwrap();
+        let water = still_water();
+        let mut state = GliderState {
+            time_s: 0.0,
+            position: GeoPoint::new(50.0, -130.0),
+            heading_deg: 0.0,
+            energy: Default::default(),
+            distance_through_water_m: 0.0,
+            distance_over_ground_m: 0.0,
+        };
+        let mut steps: Vec<StepRecord> = Vec::new();
+        simulate_cycle(
+            &glider,
+            Environment::new(&water, &DeepOcean),
+            &plan.cycle_plans[0],
+            &plan.payloads[0],
+            glidepath::dive::TimeStep::Fixed { step_s: 10.0 },
+            &CycleCommand {
+                dive: 1,
+                desired_heading_deg: 0.0,
+                target: None,
+                energy_thresholds_j: [f64::INFINITY; 2],
+                position_update: Default::default(),
+                deadline_s: f64::INFINITY,
+            },
+            &mut state,
+            &mut steps,
+        );
+        // The simulated phases: duration, and depth at the phase's start and end.
+        let simulated = |phase: Phase| {
+            let i = steps.iter().position(|s| s.phase == phase).unwrap();
+            let j = steps[i..].iter().position(|s| s.phase != phase).unwrap() + i;
+            let (t0, z0) = if i == 0 {
+                (0.0, 0.0)
+            } else {
+                (steps[i - 1].time_s, steps[i - 1].depth_m)
+            };
+            (steps[j - 1].time_s - t0, steps[j - 1].depth_m - z0)
+        };
+        for (phase, check_depth) in [
+            (Phase::InflectDown, true),
+            (Phase::InflectUp, true),
+            (Phase::Surfacing, false),
+        ] {
+            let (log_s, log_dz) = logged_phase(&logs, mission, phase);
+            let (sim_s, sim_dz) = simulated(phase);
+            eprintln!(
+                "{mission} {phase:?}: log {log_s:.0} s, {log_dz:+.1} m; model {sim_s:.0} s, {sim_dz:+.1} m"
+            );
+            // The logs sample every 10 s: one sample either way, plus 20 %.
+            assert!(
+                (sim_s - log_s).abs() <= 10.0 + 0.2 * log_s,
+                "{mission} {phase:?}: model {sim_s:.0} s, log {log_s:.0} s"
+            );
+            if check_depth {
+                // Sinking through the first inflection, rising through the bottom turn: the
+                // sign and the size (a few metres: 2 m for the depth sensor and the sampling).
+                assert!(
+                    sim_dz.signum() == log_dz.signum()
+                        && (sim_dz - log_dz).abs() <= 2.0 + 0.4 * log_dz.abs(),
+                    "{mission} {phase:?}: model {sim_dz:+.1} m, log {log_dz:+.1} m"
+                );
+            }
+        }
+    }
+}

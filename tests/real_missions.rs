@@ -14,9 +14,7 @@ use glidepath::env::Current;
 use glidepath::env::analytic::{DeepOcean, UniformCurrent};
 use glidepath::geo::{GeoPoint, distance_m};
 use glidepath::mission::ResolvedPlan;
-use glidepath::supervision::{
-    BuoyancyEstimate, EnergyReading, Fix, Forecast, ForecastInputs, ModelState, forecast,
-};
+use glidepath::supervision::{EnergyReading, Fix, Forecast, ForecastInputs, ModelState, forecast};
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 use glidepath::vehicle::seaexplorer::telemetry::navigation_cycle;
 use glidepath::vehicle::{Phase, Vehicle};
@@ -86,10 +84,7 @@ fn replay(
                 heading_deg: None,
             },
         );
-        let priors = model.priors.buoyancy;
-        let learned = model
-            .buoyancy
-            .get_or_insert_with(|| BuoyancyEstimate::new(priors));
+        let learned = model.learned();
         learned.add_surfacing(c.surface_time_s, c.surface_ballast_cc);
         learned.add_densities(&f.densities);
         if let Some(d) = c.dive.clone() {

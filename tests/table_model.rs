@@ -17,7 +17,12 @@ fn table_glider() -> SeaExplorer {
 
 #[test]
 fn the_table_model_flies_like_the_steady_glide_model() {
-    let physics = SeaExplorer::default_config();
+    // The steady-glide model the table was tabulated from, through the same transitions: the
+    // table cannot give the steep first inflection (45°, beyond its pitches), so neither does
+    // this one.
+    let mut config = SeaExplorer::default_config().config().clone();
+    config.buoyancy.first_inflection_pitch_deg = None;
+    let physics = SeaExplorer::new(config);
     let table = table_glider();
     // On a table node the two agree exactly; between nodes bilinear interpolation is close.
     for (pitch, w) in [(20.0, 0.16), (22.0, 0.18), (27.5, 0.13)] {

@@ -222,6 +222,10 @@ struct MsnArgs {
     /// Time at the surface after each dive, s (default: the plan schema's 600 s).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     surface_time: Option<f64>,
+    /// The glider's payload configuration (seapayload.cfg): its used slots' sensors, costed in
+    /// their acquisition zones (default: altimeter and radio only, no sensors).
+    #[arg(long, value_name = "FILE")]
+    payload_cfg: Option<PathBuf>,
 }
 
 impl MsnArgs {
@@ -233,6 +237,7 @@ impl MsnArgs {
             (self.battery_pack.is_some(), "--battery-pack"),
             (self.validation_distance.is_some(), "--validation-distance"),
             (self.surface_time.is_some(), "--surface-time"),
+            (self.payload_cfg.is_some(), "--payload-cfg"),
         ]
         .into_iter()
         .find_map(|(given, flag)| given.then_some(flag))
@@ -359,7 +364,7 @@ fn read_plan_with(
         if let Some(flag) = msn.first_given() {
             bail!(
                 "{flag} is only for SeaExplorer .msn plans: {origin} gives its start, time, pack, \
-                 validation distances and surface times itself"
+                 validation distances, surface times and payload profiles itself"
             );
         }
         return Ok((read_plan(path)?, Vec::new()));
@@ -413,6 +418,16 @@ fn read_plan_with(
         options.validation_distance_m = d;
     }
     options.surface_time_s = msn.surface_time;
+    let mut payload_notes = Vec::new();
+    if let Some(cfg) = &msn.payload_cfg {
+        use glidepath::vehicle::seaexplorer::formats::seapayload::read_seapayload;
+        let cfg_origin = cfg.display().to_string();
+        let text = std::fs::read_to_string(cfg)
+            .with_context(|| format!("--payload-cfg: cannot read {cfg_origin}"))?;
+        let (profile, notes) = read_seapayload(&text, &cfg_origin)?;
+        payload_notes.extend(notes.into_iter().map(|n| format!("{cfg_origin}: {n}")));
+        options.payload = Some(profile);
+    }
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read plan {origin}"))?;
     let read = read_msn(&text, &origin, &options).map_err(|e| match e {
@@ -424,6 +439,7 @@ fn read_plan_with(
                 "validation_distance_m" => "--validation-distance",
                 "surface_time_s" => "--surface-time",
                 "battery_pack" => "--battery-pack",
+                "payload" => "--payload-cfg",
                 other => other,
             };
             anyhow!("{flag}: {message}")
@@ -432,12 +448,21 @@ fn read_plan_with(
     })?;
     // Validation errors of the converted plan point back at the file's line.
     if let Err(e) = read.plan.validate(vehicle, &origin) {
-        match read.source_line(&e.field) {
-            Some(line) => bail!("{origin}: line {line} ({}): {}", e.field, e.message),
-            None => bail!("{e}"),
+        match (read.source_line(&e.field), &msn.payload_cfg) {
+            (Some(line), _) => bail!("{origin}: line {line} ({}): {}", e.field, e.message),
+            // The only payload profile is the one read from the payload file.
+            (None, Some(cfg)) if e.field.starts_with("payload_profiles") => bail!(
+                "{}: {} (in the plan: {})",
+                cfg.display(),
+                e.message,
+                e.field
+            ),
+            (None, _) => bail!("{e}"),
         }
     }
-    Ok((read.plan, read.notes))
+    let mut notes = read.notes;
+    notes.extend(payload_notes);
+    Ok((read.plan, notes))
 }
 
 /// The environment named on the command line, built for a plan.

@@ -156,20 +156,335 @@ fn yes() -> bool {
     true
 }
 
-/// A sensor of the vehicle's catalogue, in its default phases or in the phases listed.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// A sensor of the vehicle's catalogue (by name or alias), used in one of three forms:
+///
+/// - its name alone, `"GPCTD"`: on in its default phases, at full power;
+/// - `{ name, phases = ["descent", "ascent", "surface"] }`: on in the phase groups listed, at
+///   full power, at every depth;
+/// - `{ name, zones = [...], always_on = false }`: on in depth zones, each with its phases,
+///   sampling period, yo rate and warm-up (a SeaExplorer `seapayload.cfg` acquisition schedule;
+///   see [`SensorZone`] for how it is costed). With `always_on` (the payload file's
+///   `cfg.phaseswitch = 0`) the sensor stays powered everywhere, surface included, and costs its
+///   full power whatever its zones say.
+///
+/// The forms are told apart by their keys (an untagged shape); a table with other keys, or with
+/// both `phases` and `zones`, is refused naming the sensor.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum SensorUse {
     Default(String),
-    Phases { name: String, phases: Vec<String> },
+    Phases {
+        name: String,
+        phases: Vec<String>,
+    },
+    Zones {
+        name: String,
+        zones: Vec<SensorZone>,
+        always_on: bool,
+    },
 }
 
 impl SensorUse {
     pub fn name(&self) -> &str {
         match self {
-            SensorUse::Default(n) | SensorUse::Phases { name: n, .. } => n,
+            SensorUse::Default(n)
+            | SensorUse::Phases { name: n, .. }
+            | SensorUse::Zones { name: n, .. } => n,
         }
     }
+}
+
+/// One acquisition zone of a sensor: from the previous zone's `until_depth_m` (the surface for
+/// the first zone; exclusive) down to its own (inclusive), acquiring in the phases listed.
+///
+/// Phases are those of a SeaExplorer payload file's `acq.N.phase` digits (going down / other /
+/// going up), on the navigation states:
+///
+/// - `descent`: 110 and 100 (the inflection at the top of a dive already sinks);
+/// - `ascent`: 118, 117 and 115 (the bottom inflection starts the climb, and surfacing climbs);
+/// - `other`: 116, at the surface: the only state that neither goes down nor up. The
+///   inflections are not "other": each one ends a glide by starting the next, so each goes with
+///   the direction it turns to, as the plan's `phases` groups take them (SEA035's mission 12
+///   logs, with `acq.1.phase = 111`, show its sensors sampling at the surface in 116, which only
+///   "other" can ask for).
+///
+/// Cost, at each depth and phase the zone acquires in: `power_w × duty / every_yos`, where the
+/// duty is 1 for a continuous sensor (`period_s = 0`, as fast as it can) and, for a sampled one,
+/// `min(1, (warm_up_s + 1 s) / period_s)`: an estimate that each sample keeps the sensor on for
+/// its warm-up plus one second of measuring, and that it is off in between. `every_yos = N`
+/// acquires one yo in N, costed as its average, `1/N` of every yo. Outside every zone (and in a
+/// zone's other phases) the sensor costs nothing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorZone {
+    /// The zone's deepest depth, m: deeper than the previous zone's.
+    pub until_depth_m: f64,
+    /// `descent`, `ascent` and/or `other` (empty: the zone does not acquire).
+    pub phases: Vec<String>,
+    /// Time between samples, s; 0 (the default) for as fast as the sensor goes.
+    #[serde(default)]
+    pub period_s: f64,
+    /// Acquire every N yos (1, the default: every yo).
+    #[serde(default = "one_yo")]
+    pub every_yos: u32,
+    /// Time the sensor is on before each sample, s (0 by default); counts for sampled sensors.
+    #[serde(default)]
+    pub warm_up_s: f64,
+}
+
+fn one_yo() -> u32 {
+    1
+}
+
+/// Largest `period_s`, `warm_up_s` (a day) and `every_yos` a zone may give.
+const MAX_ZONE_PERIOD_S: f64 = 86_400.0;
+const MAX_EVERY_YOS: u32 = 1000;
+
+impl SensorZone {
+    /// The fraction of full power the zone costs while it acquires: the duty cycle divided by
+    /// `every_yos` (see [`SensorZone`]). For a checked zone, in [0, 1].
+    pub fn duty(&self) -> f64 {
+        let duty = if self.period_s == 0.0 {
+            1.0
+        } else {
+            ((self.warm_up_s + 1.0) / self.period_s).min(1.0)
+        };
+        duty / f64::from(self.every_yos.max(1))
+    }
+
+    /// The phase groups of `phases`; an unknown name is an error naming its index.
+    fn active_phases(&self) -> Result<ActivePhases, (String, String)> {
+        let mut active = ActivePhases::NONE;
+        for (m, name) in self.phases.iter().enumerate() {
+            match name.to_ascii_lowercase().as_str() {
+                "descent" => active.descent = true,
+                "ascent" => active.ascent = true,
+                "other" => active.surface = true,
+                _ => {
+                    return Err((
+                        format!("phases[{m}]"),
+                        format!(
+                            "unknown zone phase '{name}': use descent (110, 100), ascent (118, \
+                             117, 115) or other (116, at the surface)"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(active)
+    }
+
+    /// Checks the numbers; `previous_m` is the previous zone's limit (0 for the first).
+    fn check(&self, previous_m: f64) -> Result<ActivePhases, (String, String)> {
+        let f = |field: &str, message: String| (field.to_string(), message);
+        let d = self.until_depth_m;
+        if !(d.is_finite() && d > previous_m) {
+            return Err(f(
+                "until_depth_m",
+                if previous_m > 0.0 {
+                    format!(
+                        "must be deeper than the previous zone's {previous_m} m (each zone starts \
+                         where the previous one ends), got {d}"
+                    )
+                } else {
+                    format!("must be a depth below the surface, m, got {d}")
+                },
+            ));
+        }
+        if !(self.period_s.is_finite() && (0.0..=MAX_ZONE_PERIOD_S).contains(&self.period_s)) {
+            return Err(f(
+                "period_s",
+                format!(
+                    "must be 0 (as fast as possible) to {MAX_ZONE_PERIOD_S} s, got {}",
+                    self.period_s
+                ),
+            ));
+        }
+        if !(1..=MAX_EVERY_YOS).contains(&self.every_yos) {
+            return Err(f(
+                "every_yos",
+                format!("must be 1 to {MAX_EVERY_YOS}, got {}", self.every_yos),
+            ));
+        }
+        if !(self.warm_up_s.is_finite() && (0.0..=MAX_ZONE_PERIOD_S).contains(&self.warm_up_s)) {
+            return Err(f(
+                "warm_up_s",
+                format!("must be 0 to {MAX_ZONE_PERIOD_S} s, got {}", self.warm_up_s),
+            ));
+        }
+        self.active_phases()
+    }
+}
+
+/// The keys a sensor table may hold, before the form is chosen.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SensorTable {
+    name: String,
+    #[serde(default)]
+    phases: Option<Vec<String>>,
+    #[serde(default)]
+    zones: Option<Vec<SensorZone>>,
+    #[serde(default)]
+    always_on: Option<bool>,
+}
+
+impl SensorTable {
+    fn into_use(self) -> Result<SensorUse, String> {
+        let name = self.name;
+        match (self.phases, self.zones, self.always_on) {
+            (Some(phases), None, None) => Ok(SensorUse::Phases { name, phases }),
+            (None, Some(zones), always_on) => Ok(SensorUse::Zones {
+                name,
+                zones,
+                always_on: always_on.unwrap_or(false),
+            }),
+            (Some(_), Some(_), _) => Err(format!(
+                "sensor '{name}': give either phases (on at full power in those phases) or \
+                 zones (depth zones with their phases), not both"
+            )),
+            (Some(_), None, Some(_)) => Err(format!(
+                "sensor '{name}': always_on goes with zones = [...], not with phases"
+            )),
+            (None, None, _) => Err(format!(
+                "sensor '{name}': give phases = [...] (the phases it is on in) or zones = [...] \
+                 (depth zones), or write the name alone for its default phases"
+            )),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for SensorUse {
+    /// A string or a table, told apart by hand rather than by serde's untagged matching, so
+    /// that a wrong key or number inside a table is reported at its own path.
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Form;
+        impl<'de> serde::de::Visitor<'de> for Form {
+            type Value = SensorUse;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(
+                    "a sensor name, { name, phases = [...] } or { name, zones = [...], always_on }",
+                )
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<SensorUse, E> {
+                Ok(SensorUse::Default(v.to_owned()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<SensorUse, A::Error> {
+                let table =
+                    SensorTable::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                table.into_use().map_err(serde::de::Error::custom)
+            }
+        }
+        deserializer.deserialize_any(Form)
+    }
+}
+
+/// A payload profile's sensors resolved against a vehicle into power by phase and depth band.
+/// Errors are `(field under the profile, message)`.
+fn resolve_payload(
+    p: &PayloadProfile,
+    vehicle: &dyn Vehicle,
+) -> Result<PayloadPower, (String, String)> {
+    /// One sensor's watts per phase in each of its zones, and beyond the last.
+    struct Schedule {
+        zones: Vec<(f64, [f64; 6])>,
+        beyond_w: [f64; 6],
+    }
+    let watts = |phases: ActivePhases, w: f64| -> [f64; 6] {
+        let mut out = [0.0; 6];
+        for (k, &phase) in Phase::ALL.iter().enumerate() {
+            if phases.contains(phase) {
+                out[k] = w;
+            }
+        }
+        out
+    };
+    let mut schedules = Vec::with_capacity(p.sensors.len());
+    for (j, s) in p.sensors.iter().enumerate() {
+        let field = |rest: &str| format!("sensors[{j}]{rest}");
+        let sensor = vehicle.sensor(s.name()).ok_or_else(|| {
+            (
+                field(""),
+                format!(
+                    "unknown sensor '{}'; the vehicle configuration lists {}",
+                    s.name(),
+                    vehicle
+                        .sensors()
+                        .iter()
+                        .map(|s| s.label())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })?;
+        let schedule = match s {
+            SensorUse::Default(_) => Schedule {
+                zones: Vec::new(),
+                beyond_w: watts(sensor.default_phases, sensor.power_w),
+            },
+            SensorUse::Phases { phases, .. } => Schedule {
+                zones: Vec::new(),
+                beyond_w: watts(
+                    ActivePhases::from_names(phases).map_err(|m| (field(""), m))?,
+                    sensor.power_w,
+                ),
+            },
+            SensorUse::Zones {
+                zones, always_on, ..
+            } => {
+                let mut resolved = Vec::with_capacity(zones.len());
+                let mut previous_m = 0.0;
+                for (k, z) in zones.iter().enumerate() {
+                    let phases = z
+                        .check(previous_m)
+                        .map_err(|(f, m)| (field(&format!(".zones[{k}].{f}")), m))?;
+                    previous_m = z.until_depth_m;
+                    resolved.push((z.until_depth_m, watts(phases, sensor.power_w * z.duty())));
+                }
+                if *always_on {
+                    Schedule {
+                        zones: Vec::new(),
+                        beyond_w: [sensor.power_w; 6],
+                    }
+                } else {
+                    Schedule {
+                        zones: resolved,
+                        beyond_w: [0.0; 6],
+                    }
+                }
+            }
+        };
+        schedules.push(schedule);
+    }
+    // The bands: every zone limit of every sensor, and beyond them all. Within a band each
+    // sensor is in one of its zones (or beyond its last), so its watts at the band's limit are
+    // its watts throughout. Sensors add up in the profile's order, so that a profile without
+    // zones gives, in its one band, the very sums it always gave.
+    let mut limits: Vec<f64> = schedules
+        .iter()
+        .flat_map(|s| s.zones.iter().map(|z| z.0))
+        .collect();
+    limits.sort_by(f64::total_cmp);
+    limits.dedup();
+    limits.push(f64::INFINITY);
+    let bands = limits.into_iter().map(|limit| {
+        let mut sum = [0.0; 6];
+        for s in &schedules {
+            let w = s
+                .zones
+                .iter()
+                .find(|z| limit <= z.0)
+                .map_or(&s.beyond_w, |z| &z.1);
+            for (total, w) in sum.iter_mut().zip(w) {
+                *total += w;
+            }
+        }
+        (limit, sum)
+    });
+    PayloadPower::banded(bands, p.altimeter, p.radio).map_err(|m| ("sensors".to_string(), m))
 }
 
 /// A leg of the plan: from one waypoint (or, for the first, the launch position `"start"`) to
@@ -566,41 +881,13 @@ impl MissionPlan {
         }
         let mut payloads = Vec::with_capacity(self.payload_profiles.len());
         for (i, p) in self.payload_profiles.iter().enumerate() {
-            let mut sensors_w = [0.0; 6];
-            for (j, s) in p.sensors.iter().enumerate() {
-                let field = || format!("payload_profiles[{i}] ('{}').sensors[{j}]", p.name);
-                let sensor = vehicle.sensor(s.name()).ok_or_else(|| {
-                    err(
-                        field(),
-                        format!(
-                            "unknown sensor '{}'; the vehicle configuration lists {}",
-                            s.name(),
-                            vehicle
-                                .sensors()
-                                .iter()
-                                .map(|s| s.name.as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                    )
-                })?;
-                let phases = match s {
-                    SensorUse::Default(_) => sensor.default_phases,
-                    SensorUse::Phases { phases, .. } => {
-                        ActivePhases::from_names(phases).map_err(|m| err(field(), m))?
-                    }
-                };
-                for (k, &phase) in Phase::ALL.iter().enumerate() {
-                    if phases.contains(phase) {
-                        sensors_w[k] += sensor.power_w;
-                    }
-                }
-            }
-            payloads.push(PayloadPower {
-                sensors_w,
-                altimeter_on: p.altimeter,
-                radio_on: p.radio,
-            });
+            let payload = resolve_payload(p, vehicle).map_err(|(field, message)| {
+                err(
+                    format!("payload_profiles[{i}] ('{}').{field}", p.name),
+                    message,
+                )
+            })?;
+            payloads.push(payload);
         }
         let find_unique = |kind: &str,
                            names: Vec<&str>,
@@ -988,12 +1275,36 @@ fn resolve_profile(
             }
         }
     }
+    let transitions = vehicle.transitions(&descent, &ascent);
+    let descent_law = GlideLaw::through(
+        &descent,
+        descent.ballast_cc + buoyancy.trim_for(GlideDirection::Descent),
+    );
+    // Through the first inflection the glider sinks at its inflection pitch, at the descent's
+    // ballast, when the vehicle says how steep that is.
+    let first_inflection_law = transitions
+        .first_inflection_pitch_deg
+        .and_then(|pitch| {
+            vehicle
+                .steady_flight(
+                    pitch,
+                    GlideDirection::Descent,
+                    VerticalTarget::Ballast {
+                        cc: descent.ballast_cc,
+                    },
+                )
+                .ok()
+        })
+        .map_or(descent_law, |s| {
+            GlideLaw::through(
+                &s,
+                descent.ballast_cc + buoyancy.trim_for(GlideDirection::Descent),
+            )
+        });
     Ok(CyclePlan {
-        transitions: vehicle.transitions(&descent, &ascent),
-        descent_law: GlideLaw::through(
-            &descent,
-            descent.ballast_cc + buoyancy.trim_for(GlideDirection::Descent),
-        ),
+        transitions,
+        first_inflection_law,
+        descent_law,
         ascent_law: GlideLaw::through(
             &ascent,
             ascent.ballast_cc + buoyancy.trim_for(GlideDirection::Ascent),
@@ -1082,9 +1393,7 @@ impl ResolvedPlan {
     pub fn with_payload_power_scaled(&self, factor: f64) -> ResolvedPlan {
         let mut plan = self.clone();
         for payload in &mut plan.payloads {
-            for w in &mut payload.sensors_w {
-                *w *= factor;
-            }
+            *payload = payload.scaled(factor);
         }
         plan
     }
@@ -1309,5 +1618,429 @@ mod tests {
                 .unwrap_err()
                 .contains("not a number")
         );
+    }
+
+    /// Nice → Calvi with `sensors` as its payload profile's, in TOML.
+    fn with_sensors(sensors: &str) -> Result<MissionPlan, PlanError> {
+        let text = crate::scenarios::NICE_CALVI_TOML;
+        let line = "sensors = [\"FLBBCD\", \"GPCTD\", \"Legato\", \"Rinko\"]";
+        assert!(text.contains(line));
+        MissionPlan::parse(
+            &text.replace(line, &format!("sensors = {sensors}")),
+            PlanFormat::Toml,
+            "zones.toml",
+        )
+    }
+
+    fn payload_of(sensors: &str) -> PayloadPower {
+        with_sensors(sensors)
+            .unwrap()
+            .validate(&SeaExplorer::default_config(), "zones.toml")
+            .unwrap()
+            .payloads[0]
+            .clone()
+    }
+
+    fn zone_error(sensors: &str) -> PlanError {
+        let plan = with_sensors(sensors).unwrap();
+        refused(&plan)
+    }
+
+    const GPCTD_W: f64 = 0.24;
+
+    #[test]
+    fn a_continuous_zone_costs_full_power_down_to_its_limit_only() {
+        let p = payload_of(
+            r#"[{ name = "GPCTD", zones = [{ until_depth_m = 100, phases = ["descent", "ascent"] }] }]"#,
+        );
+        assert_eq!(p.bands().len(), 2, "{p:?}");
+        for phase in [
+            Phase::InflectDown,
+            Phase::Descent,
+            Phase::InflectUp,
+            Phase::Ascent,
+            Phase::Surfacing,
+        ] {
+            assert_eq!(p.sensors_w_at(phase, 0.0), GPCTD_W, "{phase:?}");
+            assert_eq!(p.sensors_w_at(phase, 100.0), GPCTD_W, "{phase:?}");
+            assert_eq!(p.sensors_w_at(phase, 100.01), 0.0, "{phase:?}");
+            assert_eq!(p.sensors_w_at(phase, 900.0), 0.0, "{phase:?}");
+        }
+        // At the surface ("other", not listed): nothing.
+        assert_eq!(p.sensors_w_at(Phase::Surface, 0.0), 0.0);
+        // The summary is the most it draws.
+        assert_eq!(p.sensors_w(Phase::Descent), GPCTD_W);
+    }
+
+    #[test]
+    fn zone_phases_map_onto_the_navigation_states() {
+        let at = |phases: &str| {
+            let p = payload_of(&format!(
+                r#"[{{ name = "GPCTD", zones = [{{ until_depth_m = 500, phases = {phases} }}] }}]"#
+            ));
+            Phase::ALL.map(|phase| p.sensors_w_at(phase, 10.0) > 0.0)
+        };
+        // Phase::ALL: 110, 100, 118, 117, 115, 116.
+        assert_eq!(
+            at(r#"["descent"]"#),
+            [true, true, false, false, false, false]
+        );
+        assert_eq!(at(r#"["ascent"]"#), [false, false, true, true, true, false]);
+        assert_eq!(
+            at(r#"["other"]"#),
+            [false, false, false, false, false, true]
+        );
+        assert_eq!(at(r#"["Descent", "other", "ascent"]"#), [true; 6]);
+        assert_eq!(at("[]"), [false; 6]);
+    }
+
+    #[test]
+    fn a_sampled_zone_costs_its_duty_cycle_and_yo_rate() {
+        let w = |zone: &str| {
+            payload_of(&format!(
+                r#"[{{ name = "GPCTD", zones = [{{ until_depth_m = 500, phases = ["descent"], {zone} }}] }}]"#
+            ))
+            .sensors_w_at(Phase::Descent, 10.0)
+        };
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        // One second of measuring every 10 s.
+        assert!(close(w("period_s = 10"), GPCTD_W * 0.1));
+        // Warm-up plus the second, every 10 s.
+        assert!(close(w("period_s = 10, warm_up_s = 4"), GPCTD_W * 0.5));
+        // A period shorter than warm-up and sample is continuous.
+        assert!(close(w("period_s = 3, warm_up_s = 7"), GPCTD_W));
+        assert!(close(w("period_s = 0.5"), GPCTD_W));
+        // Every other yo: half, on average; with a duty cycle, both.
+        assert!(close(w("every_yos = 2"), GPCTD_W / 2.0));
+        assert!(close(
+            w("every_yos = 4, period_s = 20, warm_up_s = 1"),
+            GPCTD_W * 0.1 / 4.0
+        ));
+        // A continuous sensor's warm-up does not matter.
+        assert!(close(w("warm_up_s = 30"), GPCTD_W));
+    }
+
+    #[test]
+    fn zones_of_several_sensors_make_sorted_bands() {
+        let p = payload_of(
+            r#"["Legato", { name = "GPCTD", zones = [
+                  { until_depth_m = 100, phases = ["descent", "ascent"] },
+                  { until_depth_m = 300, phases = ["ascent"], period_s = 10 },
+               ] },
+               { name = "FLBBCD", zones = [{ until_depth_m = 200, phases = ["ascent"] }] }]"#,
+        );
+        let limits: Vec<f64> = p.bands().iter().map(|b| b.until_depth_m).collect();
+        assert_eq!(limits, [100.0, 200.0, 300.0, f64::INFINITY]);
+        let legato = 0.02;
+        let flbbcd = 0.6;
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        let up = |z: f64| p.sensors_w_at(Phase::Ascent, z);
+        let down = |z: f64| p.sensors_w_at(Phase::Descent, z);
+        assert!(close(up(50.0), legato + GPCTD_W + flbbcd));
+        assert!(close(up(150.0), legato + GPCTD_W * 0.1 + flbbcd));
+        assert!(close(up(250.0), legato + GPCTD_W * 0.1));
+        assert!(close(up(400.0), legato));
+        assert!(close(down(50.0), legato + GPCTD_W));
+        assert!(close(down(150.0), legato));
+        // Neighbours drawing the same merge: a zone that costs what lies beyond adds no band.
+        let p =
+            payload_of(r#"[{ name = "GPCTD", zones = [{ until_depth_m = 100, phases = [] }] }]"#);
+        assert_eq!(p.bands().len(), 1, "{p:?}");
+        assert_eq!(p.sensors_w_at(Phase::Descent, 50.0), 0.0);
+    }
+
+    #[test]
+    fn an_always_on_sensor_costs_full_power_everywhere() {
+        let p = payload_of(
+            r#"[{ name = "GPCTD", always_on = true, zones = [{ until_depth_m = 100, phases = ["descent"], period_s = 60 }] }]"#,
+        );
+        assert_eq!(p.bands().len(), 1);
+        for phase in Phase::ALL {
+            for z in [0.0, 50.0, 500.0] {
+                assert_eq!(p.sensors_w_at(phase, z), GPCTD_W, "{phase:?} at {z} m");
+            }
+        }
+        // Its zones are still checked.
+        let e = zone_error(
+            r#"[{ name = "GPCTD", always_on = true, zones = [{ until_depth_m = -1, phases = [] }] }]"#,
+        );
+        assert!(e.field.ends_with("zones[0].until_depth_m"), "{e}");
+    }
+
+    #[test]
+    fn plans_without_zones_keep_one_band_and_their_costs() {
+        let vehicle = SeaExplorer::default_config();
+        for plan in [crate::scenarios::nice_calvi(), crate::scenarios::sea041()] {
+            let r = plan.validate(&vehicle, "test").unwrap();
+            for (p, profile) in r.payloads.iter().zip(&plan.payload_profiles) {
+                assert_eq!(p.bands().len(), 1);
+                assert_eq!(p.bands()[0].until_depth_m, f64::INFINITY);
+                // The sums the resolution always made: each sensor's power, in order, in its
+                // phases.
+                for (k, phase) in Phase::ALL.iter().enumerate() {
+                    let mut expected = 0.0;
+                    for s in &profile.sensors {
+                        let sensor = vehicle.sensor(s.name()).unwrap();
+                        let phases = match s {
+                            SensorUse::Default(_) => sensor.default_phases,
+                            SensorUse::Phases { phases, .. } => {
+                                ActivePhases::from_names(phases).unwrap()
+                            }
+                            SensorUse::Zones { .. } => unreachable!(),
+                        };
+                        if phases.contains(*phase) {
+                            expected += sensor.power_w;
+                        }
+                    }
+                    assert_eq!(p.bands()[0].sensors_w[k], expected, "{phase:?}");
+                    assert_eq!(p.sensors_w_at(*phase, 1e4), expected);
+                }
+            }
+        }
+        // The phases form is unchanged.
+        let p = payload_of(r#"[{ name = "GPCTD", phases = ["surface"] }]"#);
+        assert_eq!(p.sensors_w_at(Phase::Surface, 0.0), GPCTD_W);
+        assert_eq!(p.sensors_w_at(Phase::Descent, 10.0), 0.0);
+    }
+
+    #[test]
+    fn sensors_resolve_by_alias() {
+        let p = payload_of(
+            r#"["AROD_FT", { name = "mets", zones = [{ until_depth_m = 50, phases = ["other"] }] }]"#,
+        );
+        assert_eq!(p.sensors_w_at(Phase::Descent, 10.0), 0.1);
+        assert_eq!(p.sensors_w_at(Phase::Surface, 0.0), 1.3);
+        let e = zone_error(r#"["AROD"]"#);
+        assert!(e.message.contains("Rinko (AROD_FT)"), "{e}");
+    }
+
+    #[test]
+    fn zone_numbers_and_names_are_checked_naming_the_field() {
+        let prefix = "payload_profiles[0] ('science').sensors[1].zones";
+        let zones = |z: &str| format!(r#"["Legato", {{ name = "GPCTD", zones = [{z}] }}]"#);
+        for (z, field, needle) in [
+            (
+                r#"{ until_depth_m = 100, phases = [] }, { until_depth_m = 200, phases = [] }, { until_depth_m = 150, phases = [] }"#,
+                "[2].until_depth_m",
+                "deeper than the previous zone's 200 m",
+            ),
+            (
+                r#"{ until_depth_m = 100, phases = [] }, { until_depth_m = 100, phases = [] }"#,
+                "[1].until_depth_m",
+                "deeper than",
+            ),
+            (
+                r#"{ until_depth_m = 0, phases = [] }"#,
+                "[0].until_depth_m",
+                "below the surface",
+            ),
+            (
+                r#"{ until_depth_m = nan, phases = [] }"#,
+                "[0].until_depth_m",
+                "NaN",
+            ),
+            (
+                r#"{ until_depth_m = inf, phases = [] }"#,
+                "[0].until_depth_m",
+                "inf",
+            ),
+            (
+                r#"{ until_depth_m = 100, phases = ["descent", "surface"] }"#,
+                "[0].phases[1]",
+                "unknown zone phase 'surface'",
+            ),
+            (
+                r#"{ until_depth_m = 100, phases = [], period_s = -1 }"#,
+                "[0].period_s",
+                "-1",
+            ),
+            (
+                r#"{ until_depth_m = 100, phases = [], period_s = 1e9 }"#,
+                "[0].period_s",
+                "86400",
+            ),
+            (
+                r#"{ until_depth_m = 100, phases = [], every_yos = 0 }"#,
+                "[0].every_yos",
+                "got 0",
+            ),
+            (
+                r#"{ until_depth_m = 100, phases = [], every_yos = 5000 }"#,
+                "[0].every_yos",
+                "1 to 1000",
+            ),
+            (
+                r#"{ until_depth_m = 100, phases = [], warm_up_s = -3 }"#,
+                "[0].warm_up_s",
+                "-3",
+            ),
+            (
+                r#"{ until_depth_m = 100, phases = [], warm_up_s = nan }"#,
+                "[0].warm_up_s",
+                "NaN",
+            ),
+        ] {
+            let e = zone_error(&zones(z));
+            assert_eq!(e.field, format!("{prefix}{field}"), "{z}: {e}");
+            assert!(e.message.contains(needle), "{z}: {e}");
+        }
+        // An unknown sensor is named as before.
+        let e = zone_error(r#"[{ name = "Tricorder", zones = [] }]"#);
+        assert_eq!(e.field, "payload_profiles[0] ('science').sensors[0]");
+        assert!(e.message.contains("unknown sensor 'Tricorder'"), "{e}");
+    }
+
+    #[test]
+    fn malformed_sensor_tables_are_refused_at_their_path() {
+        let parse_error = |sensors: &str| with_sensors(sensors).unwrap_err().to_string();
+        for (sensors, needles) in [
+            (
+                r#"[{ name = "GPCTD", phases = ["descent"], zones = [] }]"#,
+                &["payload_profiles[0].sensors[0]", "not both"][..],
+            ),
+            (
+                r#"[{ name = "GPCTD" }]"#,
+                &["payload_profiles[0].sensors[0]", "name alone"][..],
+            ),
+            (
+                r#"[{ name = "GPCTD", phases = ["descent"], always_on = true }]"#,
+                &["always_on goes with zones"][..],
+            ),
+            (
+                r#"[{ name = "GPCTD", zones = [], period_s = 3 }]"#,
+                &["payload_profiles[0].sensors[0]", "unknown field `period_s`"][..],
+            ),
+            (
+                r#"[{ name = "GPCTD", zones = [{ until_depth_m = "deep", phases = [] }] }]"#,
+                &[
+                    "payload_profiles[0].sensors[0].zones[0].until_depth_m",
+                    "line",
+                ][..],
+            ),
+            (
+                r#"[{ name = "GPCTD", zones = [{ until_depth_m = 10, phase = [] }] }]"#,
+                &["zones[0]", "unknown field `phase`"][..],
+            ),
+            (
+                r#"[{ name = "GPCTD", zones = [{ until_depth_m = 10, phases = [], every_yos = -2 }] }]"#,
+                &["zones[0].every_yos"][..],
+            ),
+            (
+                r#"[3]"#,
+                &["payload_profiles[0].sensors[0]", "a sensor name"][..],
+            ),
+        ] {
+            let e = parse_error(sensors);
+            for n in needles {
+                assert!(e.contains(n), "{sensors}: '{e}' does not mention '{n}'");
+            }
+        }
+        // JSON too, at the same path.
+        let mut plan = crate::scenarios::nice_calvi();
+        plan.payload_profiles[0].sensors = vec![SensorUse::Default("GPCTD".into())];
+        let json = serde_json::to_string(&plan).unwrap().replace(
+            "[\"GPCTD\"]",
+            r#"[{"name": "GPCTD", "zones": [{"until_depth_m": true, "phases": []}]}]"#,
+        );
+        let e = MissionPlan::parse(&json, PlanFormat::Json, "zones.json")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("payload_profiles[0].sensors[0].zones[0].until_depth_m"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_three_forms_round_trip_through_toml_and_json() {
+        let plan = with_sensors(
+            r#"["Legato", { name = "GPCTD", phases = ["ascent"] },
+               { name = "FLBBCD", zones = [{ until_depth_m = 200, phases = ["descent", "other"], period_s = 30, every_yos = 2, warm_up_s = 5 }] },
+               { name = "Rinko", always_on = true, zones = [] }]"#,
+        )
+        .unwrap();
+        let sensors = &plan.payload_profiles[0].sensors;
+        assert_eq!(sensors[0], SensorUse::Default("Legato".into()));
+        assert!(matches!(&sensors[1], SensorUse::Phases { phases, .. } if phases == &["ascent"]));
+        assert_eq!(
+            sensors[2],
+            SensorUse::Zones {
+                name: "FLBBCD".into(),
+                zones: vec![SensorZone {
+                    until_depth_m: 200.0,
+                    phases: vec!["descent".into(), "other".into()],
+                    period_s: 30.0,
+                    every_yos: 2,
+                    warm_up_s: 5.0,
+                }],
+                always_on: false,
+            }
+        );
+        assert!(
+            matches!(&sensors[3], SensorUse::Zones { always_on: true, zones, .. } if zones.is_empty())
+        );
+        let again = MissionPlan::parse(&plan.to_toml(), PlanFormat::Toml, "again.toml").unwrap();
+        assert_eq!(again, plan);
+        let json = serde_json::to_string(&plan).unwrap();
+        assert_eq!(
+            MissionPlan::parse(&json, PlanFormat::Json, "again.json").unwrap(),
+            plan
+        );
+    }
+
+    #[test]
+    fn payload_bands_are_checked_and_merged() {
+        let w = |x: f64| [x; 6];
+        let p = PayloadPower::banded(
+            [
+                (f64::INFINITY, w(0.0)),
+                (50.0, w(1.0)),
+                (20.0, w(1.0)),
+                (80.0, w(2.0)),
+            ],
+            true,
+            true,
+        )
+        .unwrap();
+        let limits: Vec<f64> = p.bands().iter().map(|b| b.until_depth_m).collect();
+        assert_eq!(limits, [50.0, 80.0, f64::INFINITY]);
+        assert_eq!(p.sensors_w_at(Phase::Descent, 10.0), 1.0);
+        assert_eq!(p.sensors_w_at(Phase::Descent, 60.0), 2.0);
+        assert_eq!(p.sensors_w_at(Phase::Descent, 81.0), 0.0);
+        // A depth that is not a number reads the last band rather than failing.
+        assert_eq!(p.sensors_w_at(Phase::Descent, f64::NAN), 0.0);
+        assert_eq!(p.scaled(2.0).sensors_w_at(Phase::Descent, 60.0), 4.0);
+        assert!(PayloadPower::banded([(10.0, w(1.0))], true, true).is_err());
+        assert!(PayloadPower::banded([], true, true).is_err());
+        assert!(
+            PayloadPower::banded([(f64::NAN, w(1.0)), (f64::INFINITY, w(0.0))], true, true)
+                .is_err()
+        );
+        assert!(
+            PayloadPower::banded(
+                [(5.0, w(1.0)), (5.0, w(2.0)), (f64::INFINITY, w(0.0))],
+                true,
+                true
+            )
+            .is_err()
+        );
+        // The unbounded band serialises as null, not as a number JSON cannot hold.
+        let json = serde_json::to_value(&p).unwrap();
+        assert!(json["bands"][2]["until_depth_m"].is_null(), "{json}");
+        assert_eq!(json["bands"][0]["until_depth_m"], 50.0);
+    }
+
+    #[test]
+    fn scaling_a_plan_scales_every_band() {
+        let plan = with_sensors(
+            r#"[{ name = "GPCTD", zones = [{ until_depth_m = 100, phases = ["descent"] }] }]"#,
+        )
+        .unwrap();
+        let r = plan.validate(&SeaExplorer::default_config(), "t").unwrap();
+        let scaled = r.with_payload_power_scaled(1.5);
+        assert!(
+            (scaled.payloads[0].sensors_w_at(Phase::Descent, 50.0) - 1.5 * GPCTD_W).abs() < 1e-15
+        );
+        assert_eq!(scaled.payloads[0].sensors_w_at(Phase::Descent, 150.0), 0.0);
     }
 }

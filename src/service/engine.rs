@@ -100,6 +100,7 @@ pub struct EnergyCalibrationView {
     /// Cycles whose predicted consumption the readings were compared with.
     pub cycles: u32,
     /// Battery readings taken in.
+    #[serde(default)]
     pub readings: u32,
 }
 
@@ -151,12 +152,14 @@ pub struct ForecastView {
     /// Bearing, heading to steer and the compensation alone; absent once the plan is done.
     pub steering: Option<Steering>,
     /// Where the forecast starts: the fix, or (from a telemetry file) the end of the dive
-    /// logged after it, dead-reckoned.
+    /// logged after it, dead-reckoned. (Absent from forecasts stored before it was given.)
+    #[serde(default)]
     pub start: ForecastStart,
     /// The current the heading compensates over the next cycle (field, mean correction and
     /// predicted tide).
     pub current_estimate: Option<CurrentView>,
     /// Which current the model uses, and why: the mean correction of the field and the tides.
+    #[serde(default)]
     pub current_model: CurrentModelView,
     pub last_cycle: Option<LastCycleView>,
     /// What the internal model adds to the current field for the rest of the mission.
@@ -165,6 +168,7 @@ pub struct ForecastView {
     /// The trim and buoyancy terms learned from the glider's logged dives, when there are any.
     pub buoyancy: Option<BuoyancyFit>,
     /// Time at the surface the forecast flies with, s (the logs' median once they show it).
+    #[serde(default)]
     pub surface_time_s: f64,
     /// The next dive as the model expects the glider to fly it.
     pub next_dive: Option<PredictedDive>,

@@ -43,16 +43,17 @@ impl Store {
         Ok(row)
     }
 
-    /// A mission's files of one kind, in cycle order.
+    /// A mission's files of one kind and cycle, oldest first.
     pub async fn telemetry_files(
         &self,
         mission_id: &str,
         kind: &str,
+        cycle: i64,
     ) -> Result<Vec<TelemetryRow>, StoreError> {
         let rows = with_pool!(self, p => sqlx::query_as::<_, TelemetryRow>(&format!(
-            "SELECT {COLUMNS} FROM telemetry_files WHERE mission_id = $1 AND kind = $2 ORDER BY cycle, received_at"
+            "SELECT {COLUMNS} FROM telemetry_files WHERE mission_id = $1 AND kind = $2 AND cycle = $3 ORDER BY received_at, id"
         ))
-        .bind(mission_id).bind(kind).fetch_all(p).await)?;
+        .bind(mission_id).bind(kind).bind(cycle).fetch_all(p).await)?;
         Ok(rows)
     }
 

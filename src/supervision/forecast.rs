@@ -79,7 +79,7 @@ pub struct MissionEnd {
 }
 
 /// Where and when the forecast starts.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct ForecastStart {
     /// Arrival at the surface, seconds since the Unix epoch.
     pub time_s: f64,
@@ -97,7 +97,7 @@ pub struct ForecastStart {
 }
 
 /// The current the model uses, and why.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct CurrentModelView {
     /// The mean current expected over the next cycle at the glider (the field, its mean
     /// correction and the predicted tide): what the heading compensates.
@@ -695,9 +695,9 @@ mod tests {
         model.assimilate(&plan, &Fix::launch(&plan));
         let planned = forecast(&inputs, &model).unwrap().next_dive.unwrap();
         assert!(planned.max_depth_m > 900.0, "{planned:?}");
-        // Two logged dives turned at 60 m (the altimeter over a shelf the bathymetry lacks).
+        // Three logged dives turned at 60 m (the altimeter over a shelf the bathymetry lacks).
         let mut learned = crate::supervision::BuoyancyEstimate::new(Default::default());
-        for n in 1..=2 {
+        for n in 1..=3 {
             learned.add_dive(&crate::vehicle::telemetry::MeasuredDive {
                 dive: n,
                 start_s: 0.0,

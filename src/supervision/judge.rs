@@ -52,6 +52,10 @@ impl Default for JudgeLimits {
     }
 }
 
+/// How far a first fix may be from the plan's launch position without being judged against
+/// it, m: deployments start a few kilometres from where the plan says.
+const LAUNCH_TOLERANCE_M: f64 = 20_000.0;
+
 /// The time a mission can plausibly report in.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MissionWindow {
@@ -158,7 +162,14 @@ pub fn judge_fix(
         let d = distance_m(u.position, position);
         let dt = (time_s - u.time_s).abs();
         let speed = d / dt.max(1.0);
-        if speed > limits.max_ground_speed_mps && d > limits.position_tolerance_m {
+        // The plan's launch is where the pilot meant to start, not a fix: only a report far
+        // beyond it (a latitude and longitude swapped) is judged against it.
+        let tolerance_m = if u.reported {
+            limits.position_tolerance_m
+        } else {
+            LAUNCH_TOLERANCE_M.max(limits.position_tolerance_m)
+        };
+        if speed > limits.max_ground_speed_mps && d > tolerance_m {
             return Verdict::Implausible(format!(
                 "{d:.0} m in {dt:.0} s from the fix at {} is {speed:.1} m/s, more than {} m/s",
                 rfc3339(u.time_s),

@@ -353,13 +353,18 @@ impl ModelState {
         seen
     }
 
+    /// What the glider's logs teach the model (its trim, glides and surface routine), made
+    /// with the mission's priors the first time.
+    pub fn learned(&mut self) -> &mut BuoyancyEstimate {
+        let priors = self.priors.buoyancy;
+        self.buoyancy
+            .get_or_insert_with(|| BuoyancyEstimate::new(priors))
+    }
+
     /// Takes in a logged dive: its glides teach the trim, and if it was flown after the last
     /// fix it is where the next fix is dead-reckoned from and where the forecast starts.
     pub fn record_dive(&mut self, dive: MeasuredDive) {
-        let estimate = self
-            .buoyancy
-            .get_or_insert_with(|| BuoyancyEstimate::new(self.priors.buoyancy));
-        estimate.add_dive(&dive);
+        self.learned().add_dive(&dive);
         if self
             .last_fix
             .is_some_and(|f| dive.start_s >= f.time_s - DIVE_MATCH_SLACK_S)

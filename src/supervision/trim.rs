@@ -228,10 +228,16 @@ impl BuoyancyEstimate {
         Self::recent_median(&self.surface_ballasts_cc)
     }
 
-    /// How deep the recent dives went (median), once there are two: over a shelf the altimeter
-    /// turns the glider well above its planned depth.
+    /// How deep the recent dives went: the deepest of the last three, once there are three.
+    /// Over a shelf the altimeter turns the glider well above its planned depth; one test dive
+    /// or one early turn is not a shelf.
     pub fn turn_depth_m(&self) -> Option<f64> {
-        Self::recent_median(&self.max_depths_m)
+        const DIVES: usize = 3;
+        (self.max_depths_m.len() >= DIVES).then(|| {
+            self.max_depths_m[self.max_depths_m.len() - DIVES..]
+                .iter()
+                .fold(0.0, |a: f64, &b| a.max(b))
+        })
     }
 
     /// The density the fit and the forecast use at a depth.

@@ -42,24 +42,14 @@ impl Vehicle for AsObserved<'_> {
         self.inner.steady_flight(pitch_deg, direction, target)
     }
 
-    fn horizontal_speed_of_glide_mps(
+    fn logged_glide_solution(
         &self,
         pitch_deg: f64,
         direction: GlideDirection,
         vertical_speed_mps: f64,
-    ) -> Option<f64> {
+    ) -> Option<FlightSolution> {
         self.inner
-            .horizontal_speed_of_glide_mps(pitch_deg, direction, vertical_speed_mps)
-    }
-
-    fn net_buoyancy_of_glide_cc(
-        &self,
-        pitch_deg: f64,
-        direction: GlideDirection,
-        vertical_speed_mps: f64,
-    ) -> Option<f64> {
-        self.inner
-            .net_buoyancy_of_glide_cc(pitch_deg, direction, vertical_speed_mps)
+            .logged_glide_solution(pitch_deg, direction, vertical_speed_mps)
     }
 
     fn buoyancy_terms(&self) -> crate::vehicle::BuoyancyTerms {

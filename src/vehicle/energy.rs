@@ -100,6 +100,10 @@ impl ActivePhases {
 #[serde(deny_unknown_fields)]
 pub struct Sensor {
     pub name: String,
+    /// Other names the sensor goes by, matched like the name (ignoring ASCII case): e.g. the
+    /// device names of a SeaExplorer payload file (`AROD_FT` for the Rinko optode).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub aliases: Vec<String>,
     /// What it measures.
     #[serde(default)]
     pub kind: String,
@@ -112,9 +116,32 @@ pub struct Sensor {
     pub source: String,
 }
 
+impl Sensor {
+    /// Whether `name` is the sensor's name, ignoring ASCII case.
+    pub fn is_named(&self, name: &str) -> bool {
+        self.name.eq_ignore_ascii_case(name)
+    }
+
+    /// Whether `name` is one of the sensor's aliases, ignoring ASCII case.
+    pub fn has_alias(&self, name: &str) -> bool {
+        self.aliases.iter().any(|a| a.eq_ignore_ascii_case(name))
+    }
+
+    /// The name with its aliases, for messages: `Rinko (AROD_FT)`.
+    pub fn label(&self) -> String {
+        if self.aliases.is_empty() {
+            self.name.clone()
+        } else {
+            format!("{} ({})", self.name, self.aliases.join(", "))
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vehicle::Vehicle;
+    use crate::vehicle::seaexplorer::SeaExplorer;
 
     #[test]
     fn phase_groups_map_to_navigation_states() {
@@ -128,5 +155,60 @@ mod tests {
                 .unwrap_err()
                 .contains("sideways")
         );
+    }
+
+    #[test]
+    fn sensors_answer_to_their_names_and_aliases_in_any_case() {
+        let g = SeaExplorer::default_config();
+        for (asked, found) in [
+            ("AROD_FT", "Rinko"),
+            ("arod_ft", "Rinko"),
+            ("rinko", "Rinko"),
+            ("METS", "Methane"),
+            ("MFL", "MiniFluo"),
+            ("FLNTU", "Turbidity"),
+            ("GPCTD", "GPCTD"),
+            ("flbbcd", "FLBBCD"),
+            ("LEGATO", "Legato"),
+        ] {
+            let s = g
+                .sensor(asked)
+                .unwrap_or_else(|| panic!("no sensor for {asked}"));
+            assert_eq!(s.name, found, "{asked}");
+        }
+        assert!(g.sensor("AROD").is_none() && g.sensor("").is_none());
+        assert_eq!(g.sensor("AROD_FT").unwrap().label(), "Rinko (AROD_FT)");
+    }
+
+    #[test]
+    fn a_name_wins_over_another_sensors_alias() {
+        let sensor = |name: &str, aliases: &[&str], power_w: f64| Sensor {
+            name: name.into(),
+            aliases: aliases.iter().map(|a| a.to_string()).collect(),
+            kind: String::new(),
+            power_w,
+            default_phases: ActivePhases::NONE,
+            source: String::new(),
+        };
+        let mut config = SeaExplorer::default_config().config().clone();
+        config.sensors = vec![sensor("A", &["B"], 1.0), sensor("B", &[], 2.0)];
+        let g = SeaExplorer::new(config);
+        assert_eq!(g.sensor("b").unwrap().power_w, 2.0);
+        assert_eq!(g.sensor("a").unwrap().power_w, 1.0);
+    }
+
+    #[test]
+    fn the_shipped_names_and_aliases_are_unique() {
+        let g = SeaExplorer::default_config();
+        let mut all: Vec<String> = g
+            .sensors()
+            .iter()
+            .flat_map(|s| std::iter::once(&s.name).chain(&s.aliases))
+            .map(|n| n.to_ascii_lowercase())
+            .collect();
+        let count = all.len();
+        all.sort();
+        all.dedup();
+        assert_eq!(all.len(), count, "a name or alias is given twice");
     }
 }

@@ -103,6 +103,10 @@ pub struct TransitionDurations {
     pub surfacing_s: f64,
     /// Ballast at the surface, cc: where the first inflection starts and 115 ends.
     pub surface_ballast_cc: f64,
+    /// Pitch of the sinking glider through the first inflection, degrees, when it is not the
+    /// descent's.
+    #[serde(default)]
+    pub first_inflection_pitch_deg: Option<f64>,
 }
 
 /// Instantaneous power drawn by the vehicle's own systems (not the science payload), W.
@@ -159,43 +163,25 @@ pub trait Vehicle: Send + Sync {
         target: VerticalTarget,
     ) -> Result<FlightSolution, FlightError>;
 
-    /// Horizontal speed through water of a glide logged at a pitch and vertical speed, m/s:
-    /// what dead reckoning from a real dive needs. The glider flew it, so no ballast limit
-    /// applies. `None` where the model has no steady glide.
-    fn horizontal_speed_of_glide_mps(
+    /// The steady glide at a pitch and vertical speed as logged by a real dive, with no
+    /// ballast limit (the glider flew it) and no trim: its `ballast_cc` is the net buoyancy the
+    /// glide needed (what the trim is learned from), its horizontal speed what dead reckoning
+    /// from the log uses. `None` where the model has no steady glide.
+    fn logged_glide_solution(
         &self,
         pitch_deg: f64,
         direction: GlideDirection,
         vertical_speed_mps: f64,
-    ) -> Option<f64> {
-        self.steady_flight(
-            pitch_deg,
-            direction,
-            VerticalTarget::VerticalSpeed {
-                mps: vertical_speed_mps,
-            },
-        )
-        .ok()
-        .map(|s| s.horizontal_speed_mps)
-    }
-
-    /// The net buoyancy (cc, signed: negative sinks) a glide logged at a pitch and vertical
-    /// speed needed: what the trim is learned from. `None` where the model has no steady glide.
-    fn net_buoyancy_of_glide_cc(
-        &self,
-        pitch_deg: f64,
-        direction: GlideDirection,
-        vertical_speed_mps: f64,
-    ) -> Option<f64> {
-        self.steady_flight(
-            pitch_deg,
-            direction,
-            VerticalTarget::VerticalSpeed {
-                mps: vertical_speed_mps,
-            },
-        )
-        .ok()
-        .map(|s| s.ballast_cc + self.buoyancy_terms().trim_cc)
+    ) -> Option<FlightSolution> {
+        let target = VerticalTarget::VerticalSpeed {
+            mps: vertical_speed_mps,
+        };
+        self.steady_flight(pitch_deg, direction, target)
+            .ok()
+            .map(|s| FlightSolution {
+                ballast_cc: s.ballast_cc + self.buoyancy_terms().trim_for(direction),
+                ..s
+            })
     }
 
     /// How this glider was seen to glide at a depth in its recent dives, if a forecast was told
@@ -238,10 +224,15 @@ pub trait Vehicle: Send + Sync {
     /// The battery packs this vehicle can carry.
     fn battery_packs(&self) -> &[BatteryPack];
 
+    /// The sensor of this name or, failing that, of this alias (a device name such as a
+    /// SeaExplorer payload file's `AROD_FT`), ignoring ASCII case: a name wins over another
+    /// sensor's alias.
     fn sensor(&self, name: &str) -> Option<&Sensor> {
-        self.sensors()
+        let sensors = self.sensors();
+        sensors
             .iter()
-            .find(|s| s.name.eq_ignore_ascii_case(name))
+            .find(|s| s.is_named(name))
+            .or_else(|| sensors.iter().find(|s| s.has_alias(name)))
     }
 
     fn battery_pack(&self, name: &str) -> Option<&BatteryPack> {

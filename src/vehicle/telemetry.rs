@@ -186,8 +186,9 @@ impl MeasuredDive {
         let dive_samples = &samples[..=end];
         let mut glides = steady_windows(dive_samples, densities, opts);
         for w in &mut glides {
-            w.net_buoyancy_cc =
-                vehicle.net_buoyancy_of_glide_cc(w.pitch_deg, w.direction, w.vertical_speed_mps);
+            w.net_buoyancy_cc = vehicle
+                .logged_glide_solution(w.pitch_deg, w.direction, w.vertical_speed_mps)
+                .map(|s| s.ballast_cc);
         }
         let (through_water_m, coverage, glide_bins) = dead_reckon(dive_samples, vehicle);
         Some(MeasuredDive {
@@ -389,7 +390,11 @@ fn dead_reckon(
             (Some(pa), Some(pb)) => Some(0.5 * (pa.abs() + pb.abs())),
             _ => None,
         };
-        let u = pitch.and_then(|p| vehicle.horizontal_speed_of_glide_mps(p, direction, w));
+        let u = pitch.and_then(|p| {
+            vehicle
+                .logged_glide_solution(p, direction, w)
+                .map(|s| s.horizontal_speed_mps)
+        });
         let mid_depth = 0.5 * (a.depth_m + b.depth_m);
         if let (Some(u), Some(ballast)) = (u, a.ballast_command_cc.or(a.ballast_cc)) {
             let key = (

@@ -283,3 +283,45 @@ on_both_databases!(
         s.stop().await;
     }
 );
+
+on_both_databases!(
+    forecasts_stored_before_the_new_fields_still_read,
+    |db: TestDb| async move {
+        // A forecast as the previous version stored it: without the fields this version added
+        // (where it starts, the current model, the learned buoyancy, the surface time, the next
+        // dive, the readings count) and with the model state of the time (a ratio-of-sums energy
+        // calibration, fixes with `energy_used_j`).
+        let mut s = TestServer::start(&db).await;
+        s.glider("SEA-OLD").await;
+        let mission = s
+            .started_mission("SEA-OLD", &plan(GeoPoint::new(43.0, 7.5), 1.0))
+            .await;
+        let mut f: Value = s
+            .ok_get(ADMIN, &format!("/v1/missions/{mission}/forecast"))
+            .await;
+        for key in [
+            "start",
+            "current_model",
+            "buoyancy",
+            "surface_time_s",
+            "next_dive",
+        ] {
+            assert!(f.as_object_mut().unwrap().remove(key).is_some(), "{key}");
+        }
+        f["energy_calibration"]
+            .as_object_mut()
+            .unwrap()
+            .remove("readings");
+        f["inputs"]["start"] = json!({"time_s": 1.7e9, "position": {"lat_deg": 43.0, "lon_deg": 7.5},
+        "energy_used_j": 0.0, "dive": 0, "segment": null, "dead_reckoned": null, "glider_current": null});
+        f["inputs"]["model"] = json!({"segment": 0, "last_fix": null, "next_cycle": null,
+        "observed_current": null, "current_source": null, "last_cycle": null,
+        "energy": {"observed_j": 0.0, "predicted_j": 0.0, "cycles": 0, "ratio_sum": 0.0, "ratio_sq_sum": 0.0}});
+        let old: glidepath::service::engine::ForecastView =
+            serde_json::from_value(f).expect("reads");
+        assert_eq!(old.surface_time_s, 0.0);
+        assert!(old.inputs.start.battery.is_none());
+        assert!(old.inputs.model.consumption.is_none());
+        s.stop().await;
+    }
+);

@@ -581,10 +581,8 @@ pub(crate) async fn take_report(
                 let mut model = model.clone();
                 let observation = model.assimilate(plan, &fix);
                 if report.surface_time_s.is_some() || report.surface_ballast_cc.is_some() {
-                    let priors = model.priors.buoyancy;
                     model
-                        .buoyancy
-                        .get_or_insert_with(|| crate::supervision::BuoyancyEstimate::new(priors))
+                        .learned()
                         .add_surfacing(report.surface_time_s, report.surface_ballast_cc);
                 }
                 if let Some(d) = &report.dive {

@@ -21,7 +21,7 @@ use crate::service::problem::{ApiResult, Problem};
 use crate::store::telemetry::TelemetryRow;
 use crate::store::{from_json, new_id, to_json};
 use crate::vehicle::seaexplorer::formats::{
-    LogKind, LogName, decode_log, log_name, parse_gli, parse_pld1_ctd,
+    LogKind, LogName, decode_log_within, log_name, parse_gli, parse_pld1_ctd,
 };
 use crate::vehicle::seaexplorer::telemetry::{
     NavigationCycle, navigation_cycle, payload_densities,
@@ -35,6 +35,10 @@ use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use utoipa::{IntoParams, ToSchema};
+
+/// Largest text a posted file may expand to, bytes: a full-rate payload log of a long cycle is
+/// tens of megabytes.
+const MAX_TEXT_BYTES: u64 = 256 << 20;
 
 #[derive(Debug, Deserialize, IntoParams)]
 pub struct TelemetryQuery {
@@ -207,8 +211,9 @@ pub async fn post(
     if body.is_empty() {
         return Err(Problem::invalid("body", "the file is empty"));
     }
-    let text =
-        decode_log(&query.file, &body).map_err(|e| Problem::invalid("body", e.to_string()))?;
+    // A log compresses about tenfold; far beyond that it is not a log (or a decompression bomb).
+    let text = decode_log_within(&query.file, &body, MAX_TEXT_BYTES)
+        .map_err(|e| Problem::invalid("body", e.to_string()))?;
     let ctx = state.mission_context(mission.clone()).await?;
     let (summary, surfacing, forecast) = match name.kind {
         LogKind::Navigation => {
@@ -284,12 +289,8 @@ pub async fn post(
                     let stored = state
                         .update_model(&mission.id, "telemetry", move |model| {
                             if surface_time_s.is_some() || surface_ballast_cc.is_some() {
-                                let priors = model.priors.buoyancy;
                                 model
-                                    .buoyancy
-                                    .get_or_insert_with(|| {
-                                        crate::supervision::BuoyancyEstimate::new(priors)
-                                    })
+                                    .learned()
                                     .add_surfacing(surface_time_s, surface_ballast_cc);
                             }
                             if let Some(d) = &dive {
@@ -317,11 +318,7 @@ pub async fn post(
                     if densities.is_empty() {
                         return;
                     }
-                    let priors = model.priors.buoyancy;
-                    model
-                        .buoyancy
-                        .get_or_insert_with(|| crate::supervision::BuoyancyEstimate::new(priors))
-                        .add_densities(&densities);
+                    model.learned().add_densities(&densities);
                 })
                 .await?;
             (to_json(&summary), None, stored.view)
@@ -373,11 +370,12 @@ async fn cycle_densities(
     cycle: u32,
 ) -> ApiResult<Vec<DensitySample>> {
     let mut out = Vec::new();
-    for f in state.store.telemetry_files(mission_id, "payload").await? {
-        if f.cycle != cycle as i64 {
-            continue;
-        }
-        let Ok(text) = decode_log(&f.name, &f.content) else {
+    for f in state
+        .store
+        .telemetry_files(mission_id, "payload", cycle as i64)
+        .await?
+    {
+        let Ok(text) = decode_log_within(&f.name, &f.content, MAX_TEXT_BYTES) else {
             continue;
         };
         if let Ok(ctd) = parse_pld1_ctd(&text, &f.name) {

@@ -33,7 +33,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 /// Reference density of the buoyancy terms, kg/m³.
-pub const REFERENCE_DENSITY_KG_M3: f64 = 1025.0;
+pub use crate::vehicle::flight::REFERENCE_DENSITY_KG_M3;
 
 /// A steady glide window taken from a log.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -69,34 +69,9 @@ pub enum DensitySource {
     None,
 }
 
-/// How steady glides are cut out of a log.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WindowOptions {
-    /// Skipped at both ends of a phase, while the glider settles after an inflection, s.
-    pub edge_s: f64,
-    /// Length of each window, s.
-    pub window_s: f64,
-    pub min_samples: usize,
-    /// Shallower samples are skipped (surface effects, waves), m.
-    pub min_depth_m: f64,
-    /// Samples this close above the deepest point of the yo are skipped, m.
-    pub bottom_margin_m: f64,
-    /// Samples rolled more than this (turning) are skipped, degrees.
-    pub max_roll_deg: f64,
-}
-
-impl Default for WindowOptions {
-    fn default() -> Self {
-        Self {
-            edge_s: 60.0,
-            window_s: 180.0,
-            min_samples: 5,
-            min_depth_m: 15.0,
-            bottom_margin_m: 10.0,
-            max_roll_deg: 15.0,
-        }
-    }
-}
+/// How steady glides are cut out of a log (the same windows the internal model learns the
+/// trim from).
+pub use crate::vehicle::telemetry::WindowOptions;
 
 /// In-situ density (TEOS-10, `gsw`) from a CTD sample. Absolute Salinity is taken as Reference
 /// Salinity and Conservative Temperature as the in-situ temperature: both approximations change
@@ -130,103 +105,28 @@ pub fn steady_segments(
         .iter()
         .filter_map(|s| in_situ_density_kg_m3(s).map(|d| (s.time_s, d)))
         .collect();
-    let max_depth_m = records
-        .iter()
-        .map(|r| r.depth_m)
-        .filter(|d| d.is_finite())
-        .fold(0.0, f64::max);
-    let mut out = Vec::new();
-    let mut start = 0;
-    while start < records.len() {
-        let state = records[start].nav_state;
-        let mut end = start;
-        while end < records.len() && records[end].nav_state == state {
-            end += 1;
-        }
-        let direction = match state {
-            100 => Some(GlideDirection::Descent),
-            117 => Some(GlideDirection::Ascent),
-            _ => None,
-        };
-        let run = &records[start..end];
-        start = end;
-        let Some(direction) = direction else { continue };
-        let (t0, t1) = (
-            run[0].time_s + opts.edge_s,
-            run[run.len() - 1].time_s - opts.edge_s,
-        );
-        // Samples without pitch or ballast are no use; without roll (a log without the
-        // column) the turn filter cannot apply and the sample is kept.
-        let usable: Vec<(&NavRecord, f64, f64)> = run
-            .iter()
-            .filter(|r| {
-                r.time_s >= t0
-                    && r.time_s <= t1
-                    && r.depth_m >= opts.min_depth_m
-                    && r.depth_m <= max_depth_m - opts.bottom_margin_m
-                    && r.roll_deg
-                        .is_none_or(|roll| roll.abs() <= opts.max_roll_deg)
-            })
-            .filter_map(|r| Some((r, r.pitch_deg?, r.ballast_pos_cc?)))
-            .collect();
-        let mut i = 0;
-        while i < usable.len() {
-            let w_start = usable[i].0.time_s;
-            let mut j = i;
-            while j < usable.len() && usable[j].0.time_s < w_start + opts.window_s {
-                j += 1;
-            }
-            let window = &usable[i..j];
-            i = j;
-            if window.len() < opts.min_samples {
-                continue;
-            }
-            let duration_s = window[window.len() - 1].0.time_s - window[0].0.time_s;
-            // Gaps (samples dropped for roll) would bias the fit: require a contiguous window.
-            if duration_s < 0.6 * opts.window_s {
-                continue;
-            }
-            let n = window.len() as f64;
-            let mt = window.iter().map(|(r, _, _)| r.time_s).sum::<f64>() / n;
-            let mz = window.iter().map(|(r, _, _)| r.depth_m).sum::<f64>() / n;
-            let (mut sxy, mut sxx) = (0.0, 0.0);
-            for (r, _, _) in window {
-                sxy += (r.time_s - mt) * (r.depth_m - mz);
-                sxx += (r.time_s - mt).powi(2);
-            }
-            let rate = sxy / sxx;
-            // A window whose depth moves the wrong way is not a steady glide.
-            if rate * direction.depth_sign() <= 0.0 {
-                continue;
-            }
-            let (a, b) = (window[0].0.time_s, window[window.len() - 1].0.time_s);
-            let mut dens: Vec<f64> = densities
-                .iter()
-                .filter(|(t, _)| *t >= a && *t <= b)
-                .map(|(_, d)| *d)
-                .collect();
-            let mut pitch: Vec<f64> = window.iter().map(|(_, p, _)| p.abs()).collect();
-            let mut ballast: Vec<f64> = window.iter().map(|(_, _, b)| *b).collect();
-            let mut depth: Vec<f64> = window.iter().map(|(r, _, _)| r.depth_m).collect();
-            out.push(SteadySegment {
-                mission: mission.to_string(),
-                cycle,
-                direction,
-                pitch_deg: median(&mut pitch),
-                ballast_cc: median(&mut ballast),
-                vertical_speed_mps: rate.abs(),
-                depth_m: median(&mut depth),
-                density_kg_m3: (!dens.is_empty()).then(|| median(&mut dens)),
-                density_source: if dens.is_empty() {
-                    DensitySource::None
-                } else {
-                    DensitySource::Ctd
-                },
-                duration_s,
-            });
-        }
-    }
-    out
+    // Headings do not matter here: the windows need depth, pitch, roll and ballast.
+    let samples =
+        super::telemetry::flight_samples(records, super::telemetry::HeadingReference::True);
+    crate::vehicle::telemetry::steady_windows(&samples, &densities, opts)
+        .into_iter()
+        .map(|w| SteadySegment {
+            mission: mission.to_string(),
+            cycle,
+            direction: w.direction,
+            pitch_deg: w.pitch_deg,
+            ballast_cc: w.ballast_cc,
+            vertical_speed_mps: w.vertical_speed_mps,
+            depth_m: w.depth_m,
+            density_kg_m3: w.density_kg_m3,
+            density_source: if w.density_kg_m3.is_some() {
+                DensitySource::Ctd
+            } else {
+                DensitySource::None
+            },
+            duration_s: w.duration_s,
+        })
+        .collect()
 }
 
 /// A mission's CTD profile: the median in-situ density in depth bins, from that mission's

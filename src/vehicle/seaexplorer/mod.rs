@@ -61,6 +61,11 @@ pub struct BuoyancyEngine {
     /// Time a 115 lasts beyond pumping its oil (pitching nose down, mast out), s.
     #[serde(default)]
     pub surfacing_extra_s: f64,
+    /// Pitch the glider dives at through its first inflection (110 at the surface), degrees:
+    /// the moving mass goes forward before the oil is out, so it sinks nose-down, steeper than
+    /// its glide. Without it, the first inflection sinks at the descent's pitch.
+    #[serde(default)]
+    pub first_inflection_pitch_deg: Option<f64>,
 }
 
 /// Heading control.
@@ -179,6 +184,13 @@ impl SeaExplorerConfig {
         non_negative("buoyancy.inflect_down_extra_s", b.inflect_down_extra_s)?;
         non_negative("buoyancy.inflect_up_extra_s", b.inflect_up_extra_s)?;
         non_negative("buoyancy.surfacing_extra_s", b.surfacing_extra_s)?;
+        if let Some(p) = b.first_inflection_pitch_deg {
+            if !(p.is_finite() && (5.0..=80.0).contains(&p)) {
+                return Err(format!(
+                    "'buoyancy.first_inflection_pitch_deg' must be 5 to 80 degrees, got {p}"
+                ));
+            }
+        }
         for (name, v) in [
             ("buoyancy.inflect_down_extra_s", b.inflect_down_extra_s),
             ("buoyancy.inflect_up_extra_s", b.inflect_up_extra_s),
@@ -320,26 +332,25 @@ impl Vehicle for SeaExplorer {
         self.flight_model().solve(pitch_deg, direction, target)
     }
 
-    fn horizontal_speed_of_glide_mps(
+    fn logged_glide_solution(
         &self,
         pitch_deg: f64,
         direction: GlideDirection,
         vertical_speed_mps: f64,
-    ) -> Option<f64> {
+    ) -> Option<FlightSolution> {
         let target = VerticalTarget::VerticalSpeed {
             mps: vertical_speed_mps,
         };
         match &self.config.hydrodynamics {
-            Hydrodynamics::SteadyGlide(m) => {
-                let unlimited = SteadyGlideModel {
-                    ballast_limit_cc: f64::INFINITY,
-                    ..*m
-                };
-                unlimited.solve(pitch_deg, direction, target).ok()
+            Hydrodynamics::SteadyGlide(m) => SteadyGlideModel {
+                ballast_limit_cc: f64::INFINITY,
+                trim_cc: 0.0,
+                ..*m
             }
+            .solve(pitch_deg, direction, target)
+            .ok(),
             Hydrodynamics::Table(t) => t.solve(pitch_deg, direction, target).ok(),
         }
-        .map(|s| s.horizontal_speed_mps)
     }
 
     fn transitions(
@@ -363,34 +374,7 @@ impl Vehicle for SeaExplorer {
             surfacing_pump_s,
             surfacing_s: surfacing_pump_s + b.surfacing_extra_s,
             surface_ballast_cc: surface,
-        }
-    }
-
-    fn net_buoyancy_of_glide_cc(
-        &self,
-        pitch_deg: f64,
-        direction: GlideDirection,
-        vertical_speed_mps: f64,
-    ) -> Option<f64> {
-        let target = VerticalTarget::VerticalSpeed {
-            mps: vertical_speed_mps,
-        };
-        match &self.config.hydrodynamics {
-            Hydrodynamics::SteadyGlide(m) => {
-                let neutral = SteadyGlideModel {
-                    ballast_limit_cc: f64::INFINITY,
-                    trim_cc: 0.0,
-                    ..*m
-                };
-                neutral
-                    .solve(pitch_deg, direction, target)
-                    .ok()
-                    .map(|s| s.ballast_cc)
-            }
-            Hydrodynamics::Table(t) => t
-                .solve(pitch_deg, direction, target)
-                .ok()
-                .map(|s| s.ballast_cc),
+            first_inflection_pitch_deg: b.first_inflection_pitch_deg,
         }
     }
 

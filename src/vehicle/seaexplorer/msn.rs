@@ -29,7 +29,10 @@
 //! glidepath does not know) are ignored and listed in [`MsnPlan::notes`] for the user to see.
 //!
 //! A `.msn` holds no launch position, time, battery pack, waypoint validation distance, surface
-//! time or payload: those come from [`MsnOptions`]. Every error names the line and what is
+//! time or payload: those come from [`MsnOptions`]. The payload profile every segment flies is
+//! the options' (for instance one read from the glider's `seapayload.cfg` by
+//! [`read_seapayload`](crate::vehicle::seaexplorer::formats::seapayload::read_seapayload)), or
+//! by default the altimeter and the radio alone. Every error names the line and what is
 //! wrong; no input makes the reader panic (a property test feeds it random and mutated files).
 
 use crate::geo::GeoPoint;
@@ -63,14 +66,15 @@ pub struct MsnOptions {
     pub validation_distance_m: f64,
     /// Time at the surface, s; `None` for the plan schema's default (600 s).
     pub surface_time_s: Option<f64>,
-    /// The payload profile every segment flies; by default (`MsnOptions::new`) altimeter and
-    /// radio on, no sensors.
-    pub payload: PayloadProfile,
+    /// The payload profile every segment flies instead of the default
+    /// ([`MsnOptions::default_payload`]: altimeter and radio on, no sensors); `None` (as
+    /// `MsnOptions::new` sets it) for the default.
+    pub payload: Option<PayloadProfile>,
 }
 
 impl MsnOptions {
     /// Options with the defaults: name from `msn.id`, 500 m validation distance, the schema's
-    /// surface time, and a payload of altimeter and radio only.
+    /// surface time, and the default payload (altimeter and radio only).
     pub fn new(
         start_time: DateTime<Utc>,
         start: GeoPoint,
@@ -83,13 +87,24 @@ impl MsnOptions {
             battery_pack: battery_pack.into(),
             validation_distance_m: DEFAULT_VALIDATION_DISTANCE_M,
             surface_time_s: None,
-            payload: PayloadProfile {
-                name: DEFAULT_PAYLOAD_PROFILE.into(),
-                altimeter: true,
-                radio: true,
-                sensors: Vec::new(),
-            },
+            payload: None,
         }
+    }
+
+    /// The payload flown without one in the options: [`DEFAULT_PAYLOAD_PROFILE`], altimeter
+    /// and radio on, no sensors.
+    pub fn default_payload() -> PayloadProfile {
+        PayloadProfile {
+            name: DEFAULT_PAYLOAD_PROFILE.into(),
+            altimeter: true,
+            radio: true,
+            sensors: Vec::new(),
+        }
+    }
+
+    /// The payload profile every segment flies: the options' own, or the default.
+    pub fn payload_profile(&self) -> PayloadProfile {
+        self.payload.clone().unwrap_or_else(Self::default_payload)
     }
 }
 
@@ -353,6 +368,11 @@ fn check_options(options: &MsnOptions, origin: &str) -> Result<(), MsnError> {
     if options.name.as_deref().is_some_and(|n| n.trim().is_empty()) {
         return Err(err("name", "is empty".into()));
     }
+    if let Some(p) = &options.payload {
+        if p.name.trim().is_empty() {
+            return Err(err("payload", "the payload profile has no name".into()));
+        }
+    }
     Ok(())
 }
 
@@ -599,9 +619,10 @@ fn build_plan(
         }
     }
     let surface_time_s = options.surface_time_s.unwrap_or(defaults.surface_time_s);
+    let payload = options.payload_profile();
     notes.push(format!(
         "not in a .msn, from the options: launch at ({:.5}, {:.5}) on {}, battery pack {}, \
-         {} m validation distance at every waypoint, {} s at the surface, payload '{}'",
+         {} m validation distance at every waypoint, {} s at the surface, payload '{}'{}",
         options.start.lat_deg,
         options.start.lon_deg,
         options
@@ -610,7 +631,12 @@ fn build_plan(
         options.battery_pack,
         options.validation_distance_m,
         surface_time_s,
-        options.payload.name
+        payload.name,
+        if options.payload.is_none() {
+            " (altimeter and radio, no sensors)"
+        } else {
+            ""
+        }
     ));
     let waypoints: Vec<Waypoint> = path
         .iter()
@@ -632,7 +658,7 @@ fn build_plan(
             },
             to: WaypointRef::Name(e.name.clone()),
             navigation_profile: e.profile.clone(),
-            payload_profile: options.payload.name.clone(),
+            payload_profile: payload.name.clone(),
         })
         .collect();
     let name = options.name.clone().unwrap_or_else(|| match &settings.id {
@@ -653,7 +679,7 @@ fn build_plan(
         limits: Default::default(),
         waypoints,
         navigation_profiles,
-        payload_profiles: vec![options.payload.clone()],
+        payload_profiles: vec![payload],
         segments,
     };
     Ok(MsnPlan {
@@ -801,7 +827,11 @@ b=wp(x610.500, y4245.300);deep;
         o.name = Some("trial".into());
         o.validation_distance_m = 1200.0;
         o.surface_time_s = Some(300.0);
-        o.payload.sensors = vec![crate::mission::plan::SensorUse::Default("GPCTD".into())];
+        o.payload = Some(PayloadProfile {
+            name: "ctd".into(),
+            sensors: vec![crate::mission::plan::SensorUse::Default("GPCTD".into())],
+            ..MsnOptions::default_payload()
+        });
         let p = read_msn(EXAMPLE, "test.msn", &o).unwrap().plan;
         assert_eq!(p.name, "trial");
         assert!(
@@ -814,7 +844,12 @@ b=wp(x610.500, y4245.300);deep;
                 .iter()
                 .all(|n| n.surface_time_s == 300.0)
         );
+        assert_eq!(p.payload_profiles.len(), 1);
+        assert_eq!(p.payload_profiles[0].name, "ctd");
         assert_eq!(p.payload_profiles[0].sensors.len(), 1);
+        assert!(p.segments.iter().all(|s| s.payload_profile == "ctd"));
+        p.validate(&SeaExplorer::default_config(), "test.msn")
+            .unwrap();
         // Without msn.id the name is plain.
         let p = read(&EXAMPLE.replace("msn.id=42", "")).unwrap().plan;
         assert_eq!(p.name, "msn");
@@ -842,6 +877,15 @@ b=wp(x610.500, y4245.300);deep;
         );
         assert_eq!(opt(&|o| o.surface_time_s = Some(-1.0)), "surface_time_s");
         assert_eq!(opt(&|o| o.battery_pack = " ".into()), "battery_pack");
+        assert_eq!(
+            opt(&|o| {
+                o.payload = Some(PayloadProfile {
+                    name: "".into(),
+                    ..MsnOptions::default_payload()
+                })
+            }),
+            "payload"
+        );
     }
 
     #[test]

@@ -101,6 +101,29 @@ fn heading_reference(records: &[NavRecord]) -> HeadingReference {
     }
 }
 
+/// The records as the vehicle-independent samples of [`crate::vehicle::telemetry`], headings
+/// turned true.
+pub fn flight_samples(records: &[NavRecord], reference: HeadingReference) -> Vec<FlightSample> {
+    records
+        .iter()
+        .map(|r| FlightSample {
+            time_s: r.time_s,
+            phase: Phase::from_code(r.nav_state),
+            depth_m: r.depth_m,
+            pitch_deg: r.pitch_deg,
+            heading_deg: r.heading_deg.map(|h| match reference {
+                HeadingReference::Magnetic => {
+                    wrap_bearing_deg(h + r.declination_deg.unwrap_or(0.0))
+                }
+                HeadingReference::True => wrap_bearing_deg(h),
+            }),
+            ballast_cc: r.ballast_pos_cc,
+            ballast_command_cc: r.ballast_cmd_cc,
+            roll_deg: r.roll_deg,
+        })
+        .collect()
+}
+
 /// Reads a navigation file's records (time order) for the model. `densities` are the cycle's
 /// CTD densities `(time, kg/m³)` if its payload file came first (else empty).
 pub fn navigation_cycle(
@@ -168,24 +191,7 @@ pub fn navigation_cycle(
     };
     let dive = first_dive.and_then(|i| {
         let rows = &records[i..];
-        let samples: Vec<FlightSample> = rows
-            .iter()
-            .map(|r| FlightSample {
-                time_s: r.time_s,
-                phase: Phase::from_code(r.nav_state),
-                depth_m: r.depth_m,
-                pitch_deg: r.pitch_deg,
-                heading_deg: r.heading_deg.map(|h| match reference {
-                    HeadingReference::Magnetic => {
-                        wrap_bearing_deg(h + r.declination_deg.unwrap_or(0.0))
-                    }
-                    HeadingReference::True => wrap_bearing_deg(h),
-                }),
-                ballast_cc: r.ballast_pos_cc,
-                ballast_command_cc: r.ballast_cmd_cc,
-                roll_deg: r.roll_deg,
-            })
-            .collect();
+        let samples = flight_samples(rows, reference);
         let mut d = MeasuredDive::from_samples(
             cycle,
             &samples,

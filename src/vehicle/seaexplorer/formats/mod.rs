@@ -9,6 +9,7 @@
 
 pub mod gli;
 pub mod pld;
+pub mod seapayload;
 
 pub use gli::{NavRecord, nmea_to_degrees, parse_gli};
 pub use pld::{CtdSample, parse_pld1_ctd};
@@ -115,6 +116,17 @@ pub fn log_name(file_name: &str) -> Option<LogName> {
 /// text. Bytes that are not UTF-8 become U+FFFD (the logs are ASCII). A truncated or corrupt
 /// gzip stream is an error naming `origin`.
 pub fn decode_log(origin: &str, bytes: &[u8]) -> Result<String, LogError> {
+    decode_log_within(origin, bytes, MAX_DECOMPRESSED_BYTES)
+}
+
+/// [`decode_log`] with a smaller bound on the decompressed text, bytes: a server takes files
+/// from the network and must not be made to expand one into gigabytes.
+pub fn decode_log_within(
+    origin: &str,
+    bytes: &[u8],
+    max_text_bytes: u64,
+) -> Result<String, LogError> {
+    let max_text_bytes = max_text_bytes.min(MAX_DECOMPRESSED_BYTES);
     if !(origin.ends_with(".gz") || bytes.starts_with(&GZIP_MAGIC)) {
         return Ok(String::from_utf8_lossy(bytes).into_owned());
     }
@@ -131,7 +143,7 @@ pub fn decode_log(origin: &str, bytes: &[u8]) -> Result<String, LogError> {
     let mut text = Vec::new();
     // Several members one after the other (a log appended to while compressed) are one text.
     flate2::read::MultiGzDecoder::new(bytes)
-        .take(MAX_DECOMPRESSED_BYTES + 1)
+        .take(max_text_bytes + 1)
         .read_to_end(&mut text)
         .map_err(|e| {
             fail(format!(
@@ -139,10 +151,10 @@ pub fn decode_log(origin: &str, bytes: &[u8]) -> Result<String, LogError> {
                 text.len()
             ))
         })?;
-    if text.len() as u64 > MAX_DECOMPRESSED_BYTES {
+    if text.len() as u64 > max_text_bytes {
         return Err(fail(format!(
             "decompresses to more than {} MiB: not a glider log",
-            MAX_DECOMPRESSED_BYTES >> 20
+            max_text_bytes >> 20
         )));
     }
     Ok(String::from_utf8_lossy(&text).into_owned())
@@ -271,6 +283,20 @@ pub(crate) fn timestamp_s(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_file_that_expands_beyond_the_bound_is_refused() {
+        let bytes = gzip(&[b'x'; 10_000]);
+        assert!(bytes.len() < 200);
+        assert_eq!(
+            decode_log_within("a.gz", &bytes, 20_000).unwrap().len(),
+            10_000
+        );
+        let err = decode_log_within("a.gz", &bytes, 1_000)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("a.gz") && err.contains("more than"), "{err}");
+    }
     use std::io::Write;
 
     fn gzip(bytes: &[u8]) -> Vec<u8> {
