@@ -476,9 +476,13 @@ impl BallastRamp {
     }
 }
 
-/// Longest step in depth of a glide at a ballast, m: its speed changes with the water's density,
-/// by half over the first 200 m of a stratified ocean.
-const MAX_BUOYANT_STEP_DEPTH_M: f64 = 20.0;
+/// Steps in depth of a glide at a ballast, m: its speed changes with the water's density (by
+/// half over the first 200 m of a stratified ocean), so the step starts at 20 m and grows or
+/// shrinks within these bounds as the speed changes more or less than it should over a step.
+const BUOYANT_STEP_DEPTH_M: (f64, f64, f64) = (5.0, 20.0, 400.0);
+/// The change of a glide's speed from a step's start to its middle that the midpoint rule
+/// follows well: below the first the step doubles, above the second it halves.
+const BUOYANT_STEP_CHANGE: (f64, f64) = (0.0025, 0.01);
 
 /// Net buoyancy never taken closer to neutral than this in a glide that must go on, cc: a
 /// glider trimmed nearly neutral still creeps rather than stopping the simulation.
@@ -859,6 +863,8 @@ pub fn simulate_cycle(
         let mut time_in_leg_s = 0.0;
         // Set when the altimeter ends the descent above a rising seabed.
         let mut bottom_reached = false;
+        // The depth step of a glide at a ballast, adapted to how fast its speed changes.
+        let mut glide_step_m = BUOYANT_STEP_DEPTH_M.1;
         // 115 rises from wherever the ascent handed over to the surface over the phase.
         let rise_mps = match leg.kind {
             LegKind::Timed { duration_s, .. } if duration_s > 0.0 => depth_m / duration_s,
@@ -998,7 +1004,7 @@ pub fn simulate_cycle(
             // A glide whose speed follows the water's density takes steps short enough in depth
             // for the midpoint rule to follow it (the density changes fastest near the surface).
             if let (LegMotion::AtBallast { .. }, true) = (leg.motion, w_now != 0.0) {
-                let dz_s = MAX_BUOYANT_STEP_DEPTH_M / w_now.abs();
+                let dz_s = glide_step_m / w_now.abs();
                 if dz_s < dt {
                     dt = dz_s;
                     bound = None;
@@ -1048,6 +1054,12 @@ pub fn simulate_cycle(
                         if resized.is_finite() && resized > MIN_STEP_S {
                             dt = resized;
                         }
+                    }
+                    let change = ((w - w_now) / w_now).abs();
+                    if change < BUOYANT_STEP_CHANGE.0 {
+                        glide_step_m = (2.0 * glide_step_m).min(BUOYANT_STEP_DEPTH_M.2);
+                    } else if change > BUOYANT_STEP_CHANGE.1 {
+                        glide_step_m = (0.5 * glide_step_m).max(BUOYANT_STEP_DEPTH_M.0);
                     }
                     (u, w)
                 }
