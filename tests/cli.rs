@@ -168,6 +168,62 @@ fn bad_input_gives_a_clear_error_and_a_failure_code() {
     assert!(!err.contains("panicked"));
 }
 
+/// The end time and dive count of `demo --json` with these extra arguments.
+fn demo_end(extra: &[&str]) -> (f64, u64) {
+    let mut args = vec!["demo", "--json"];
+    args.extend_from_slice(extra);
+    let (ok, out, err) = glidepath(&args);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    (
+        v["metrics"]["end_time_s"].as_f64().unwrap(),
+        v["metrics"]["dives"].as_u64().unwrap(),
+    )
+}
+
+#[test]
+fn a_density_profile_changes_how_the_glider_flies() {
+    let dir = tempfile::tempdir().unwrap();
+    let cast = dir.path().join("cast.csv");
+    // Light surface water over a strong pycnocline: the glider, trimmed for 1025 kg/m³, sinks
+    // fast near the surface and slowly below.
+    std::fs::write(
+        &cast,
+        "depth_m,density_kg_m3\n0,1022.0\n50,1026.5\n200,1028.4\n1000,1031.0\n",
+    )
+    .unwrap();
+    let cast = cast.to_str().unwrap();
+    let (standard_end, standard_dives) = demo_end(&[]);
+    let (cast_end, cast_dives) = demo_end(&["--density", cast]);
+    assert_eq!(
+        demo_end(&["--density", "standard"]),
+        (standard_end, standard_dives)
+    );
+    assert!(
+        (cast_end - standard_end).abs() > 600.0 || cast_dives != standard_dives,
+        "the profile changed nothing: {cast_end} s, {cast_dives} dives"
+    );
+    let (ok, out, err) = glidepath(&["demo", "--density", cast]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains(&format!("density      density profile from {cast} (1022.0 kg/m³ at 0 m to 1031.0 kg/m³ at 1000 m)")),
+        "{out}"
+    );
+    // A profile in σ units, a missing file, and a payload glob that matches nothing are named.
+    let sigma = dir.path().join("sigma.csv");
+    std::fs::write(&sigma, "0,22.0\n100,27.1\n").unwrap();
+    let (ok, _, err) = glidepath(&["demo", "--density", sigma.to_str().unwrap()]);
+    assert!(
+        !ok && err.contains("sigma.csv: line 1: density 22 kg/m³ is not sea water's"),
+        "{err}"
+    );
+    let (ok, _, err) = glidepath(&["demo", "--density", "no-such-cast.csv"]);
+    assert!(!ok && err.contains("no-such-cast.csv"), "{err}");
+    let (ok, _, err) = glidepath(&["demo", "--density", "/nonexistent/*.pld1.raw.*"]);
+    assert!(!ok && err.contains("--density"), "{err}");
+    assert!(!err.contains("panicked"));
+}
+
 #[test]
 fn a_waypoint_on_land_is_refused_before_flying() {
     let dir = tempfile::tempdir().unwrap();

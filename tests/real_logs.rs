@@ -30,6 +30,20 @@ fn shared_data(what: &str) -> Option<PathBuf> {
     None
 }
 
+/// The standard output of `glidepath ARGS`, which must succeed.
+fn glidepath_stdout<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Vec<u8> {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_glidepath"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
 fn logs() -> Option<Vec<NavLog>> {
     let data = shared_data("real-log checks")?;
     let mut all = Vec::new();
@@ -290,6 +304,38 @@ fn calibrate_command_reports_the_fit() {
 }
 
 #[test]
+fn payload_logs_give_the_density_profile_a_simulation_flies_in() {
+    let Some(data) = shared_data("density from payload logs") else {
+        return;
+    };
+    let glob = data.join("seaexplorer/sea046-m45-delayed/*.pld1.raw.*");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["demo"];
+        args.extend_from_slice(extra);
+        String::from_utf8_lossy(&glidepath_stdout(&args)).into_owned()
+    };
+    let glob = glob.to_str().unwrap();
+    let text = run(&["--density", glob]);
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("density "))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(line.contains("the CTD of 5 payload logs"), "{line}");
+    // Flown in the water SEA046 sampled, the same mission ends at another time.
+    let json = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["--json"];
+        args.extend_from_slice(extra);
+        serde_json::from_str(&run(&args)).unwrap()
+    };
+    let with_ctd = json(&["--density", glob]);
+    let standard = json(&[]);
+    assert_ne!(
+        with_ctd["metrics"]["end_time_s"], standard["metrics"]["end_time_s"],
+        "the CTD profile changed nothing"
+    );
+}
+
+#[test]
 fn fix_to_fix_speeds_bracket_the_modelled_through_water_speed() {
     use glidepath::vehicle::seaexplorer::calibration::fix_to_fix_speeds;
     let Some(logs) = logs() else { return };
@@ -512,19 +558,10 @@ fn calibrate_needs_only_the_columns_it_uses_and_searches_sub_folders() {
             }
         }
     }
-    let run = |args: &[&Path]| {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_glidepath"))
-            .arg("calibrate")
-            .arg("--json")
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    let run = |dirs: &[&Path]| {
+        let mut args = vec![std::ffi::OsStr::new("calibrate"), "--json".as_ref()];
+        args.extend(dirs.iter().map(|d| d.as_os_str()));
+        serde_json::from_slice::<serde_json::Value>(&glidepath_stdout(&args)).unwrap()
     };
     let minimal = run(&[&tmp.path().join("minimal")]);
     let full = run(&[
@@ -608,17 +645,12 @@ fn calibrate_fits_a_log_written_with_only_the_needed_columns() {
         }
         std::fs::write(dir.join(format!("syn.1.gli.sub.{}", k + 1)), text).unwrap();
     }
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_glidepath"))
-        .args(["calibrate", "--json"])
-        .arg(tmp.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let stdout = glidepath_stdout(&[
+        "calibrate".as_ref(),
+        "--json".as_ref(),
+        tmp.path().as_os_str(),
+    ]);
+    let json: serde_json::Value = serde_json::from_slice(&stdout).unwrap();
     let fit = &json["fit"];
     let model = &fit["model"];
     let rel = |key: &str, expect: f64| (model[key].as_f64().unwrap() - expect).abs() / expect;

@@ -151,13 +151,22 @@ fn print_table(mission: &str, scored: &[Scored]) {
     eprintln!("|---|---|---|---|---|---|---|---|");
     for s in scored {
         let f = &s.forecast;
+        // A fix long after the real end is the glider drifting for recovery: the plan was
+        // already complete, so there is no end to forecast.
+        let after_end = s.remaining_s < -600.0;
         eprintln!(
-            "| {} | {} | {:+.0} min | {} | {} | {} | {} | {:.2} ± {:.2} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.2} ± {:.2} |",
             s.surfacings,
             s.file,
-            s.end_error_s / 60.0,
+            if after_end {
+                "–".to_string()
+            } else {
+                format!("{:+.0} min", s.end_error_s / 60.0)
+            },
             if s.remaining_s > 600.0 {
                 format!("{:+.1} %", 100.0 * s.end_error_s / s.remaining_s)
+            } else if after_end {
+                "(after the end)".into()
             } else {
                 "(at the end)".into()
             },

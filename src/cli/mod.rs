@@ -10,6 +10,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Parser, Subcommand};
 use glidepath::dive::{StepRecord, TimeStep};
 use glidepath::env::analytic::{DeepOcean, FlatSeabed, UniformCurrent, still_water};
+use glidepath::env::density::WaterDensity;
 use glidepath::env::grid::{GridCurrentField, Interpolation};
 use glidepath::env::{Bathymetry, CurrentField, Environment};
 use glidepath::mission::{
@@ -194,6 +195,12 @@ struct EnvOptions {
     /// Vehicle configuration file (default: the built-in config/seaexplorer.toml).
     #[arg(long)]
     vehicle: Option<PathBuf>,
+    /// Water density, which sets how the glider's buoyancy changes with depth: `standard`
+    /// (1025 kg/m³ at the surface, compression only), a profile as text (`depth_m,density_kg_m3`
+    /// rows, e.g. a CTD cast), or SeaExplorer payload logs (`*.pld1.*`, comma-separated, globs
+    /// allowed) whose CTD samples make the profile (TEOS-10).
+    #[arg(long, default_value = "standard", value_name = "standard|FILE")]
+    density: String,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -273,7 +280,13 @@ pub fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Demo { run } => {
-            println!("glidepath demo: Nice → Calvi through the SYNTHETIC Ligurian Sea scenario\n");
+            // With --json, standard output is the JSON document alone.
+            let banner = "glidepath demo: Nice → Calvi through the SYNTHETIC Ligurian Sea scenario";
+            if run.json {
+                eprintln!("{banner}");
+            } else {
+                println!("{banner}\n");
+            }
             simulate(
                 scenarios::nice_calvi(),
                 "built-in plan examples/nice-calvi.toml",
@@ -469,6 +482,7 @@ fn read_plan_with(
 struct LoadedEnvironment {
     currents: Box<dyn CurrentField>,
     bathymetry: Box<dyn Bathymetry>,
+    density: Box<dyn WaterDensity>,
     /// What the summary should say about the data (surface-only, masked cells, coverage).
     notes: Vec<String>,
     /// The gridded file field, to report its fallback samples after the run.
@@ -478,6 +492,60 @@ struct LoadedEnvironment {
 impl LoadedEnvironment {
     fn environment(&self) -> Environment<'_> {
         Environment::new(self.currents.as_ref(), self.bathymetry.as_ref())
+            .with_density(self.density.as_ref())
+    }
+}
+
+/// The water density named by `--density`.
+fn load_density(spec: &str) -> Result<Box<dyn WaterDensity>> {
+    use glidepath::env::density::{DensityProfile, StandardOcean};
+    use glidepath::vehicle::seaexplorer::formats::{LogKind, decode_log, log_name, parse_pld1_ctd};
+    use glidepath::vehicle::seaexplorer::telemetry::payload_densities;
+    if spec == "standard" {
+        return Ok(Box::new(StandardOcean));
+    }
+    let patterns: Vec<String> = spec.split(',').map(|p| p.trim().to_string()).collect();
+    let paths =
+        glidepath::env::netcdf::expand_paths(&patterns).map_err(|e| anyhow!("--density: {e}"))?;
+    let is_payload = |p: &PathBuf| {
+        p.file_name()
+            .and_then(|n| n.to_str())
+            .and_then(log_name)
+            .is_some_and(|n| n.kind == LogKind::Payload)
+    };
+    if paths.iter().all(is_payload) {
+        let mut samples = Vec::new();
+        for p in &paths {
+            let origin = p.display().to_string();
+            let bytes =
+                std::fs::read(p).with_context(|| format!("--density: cannot read {origin}"))?;
+            let text = decode_log(&origin, &bytes)?;
+            samples.extend(
+                payload_densities(&parse_pld1_ctd(&text, &origin)?)
+                    .into_iter()
+                    .map(|d| (d.depth_m, d.density_kg_m3)),
+            );
+        }
+        let source = match paths.as_slice() {
+            [one] => one.display().to_string(),
+            many => format!("{} payload logs", many.len()),
+        };
+        let profile = DensityProfile::from_samples(&samples, &format!("the CTD of {source}"))
+            .ok_or_else(|| {
+                anyhow!("--density: {source} hold no CTD sample with temperature, conductivity and pressure")
+            })?;
+        return Ok(Box::new(profile));
+    }
+    match paths.as_slice() {
+        [one] => {
+            let origin = one.display().to_string();
+            let text = std::fs::read_to_string(one)
+                .with_context(|| format!("--density: cannot read {origin}"))?;
+            Ok(Box::new(DensityProfile::read_table(&text, &origin)?))
+        }
+        _ => bail!(
+            "--density '{spec}': give `standard`, one profile file (depth_m,density_kg_m3 rows) or SeaExplorer payload logs (*.pld1.*)"
+        ),
     }
 }
 
@@ -667,6 +735,7 @@ fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<LoadedEnviro
     Ok(LoadedEnvironment {
         currents,
         bathymetry,
+        density: load_density(&env.density)?,
         notes,
         file_currents,
     })
@@ -782,6 +851,7 @@ fn simulate(
         );
         println!("  currents     {}", env.currents.describe());
         println!("  bathymetry   {}", env.bathymetry.describe());
+        println!("  density      {}", env.density.describe());
         for note in plan_notes {
             println!("  plan note    {note}");
         }

@@ -162,3 +162,96 @@ on_both_databases!(sea046_replayed_from_its_files, |db: TestDb| async move {
     );
     s.stop().await;
 });
+
+on_both_databases!(
+    client_ingest_posts_a_folder_of_files_in_dive_order,
+    |db: TestDb| async move {
+        let vehicle = SeaExplorer::default_config();
+        let Some(m) = sea046(&vehicle) else { return };
+        let mut s = TestServer::start(&db).await;
+        let (_, ingest) = s.glider("SEA046").await;
+        s.started_mission("SEA046", &m.plan).await;
+        // The files as a pilot has them on disk, given to the command in reverse order: the
+        // command sorts them by cycle, navigation before payload.
+        let dir = tempfile::tempdir().unwrap();
+        let mut paths = Vec::new();
+        for f in &m.files {
+            for (name, bytes) in &f.raw {
+                let p = dir.path().join(name);
+                std::fs::write(&p, bytes).unwrap();
+                paths.push(p);
+            }
+        }
+        paths.reverse();
+        let base = s.base.clone();
+        let run = move |paths: Vec<std::path::PathBuf>| {
+            std::process::Command::new(env!("CARGO_BIN_EXE_glidepath"))
+                .args(["client", "ingest", "--server", &base, "--glider", "SEA046"])
+                .args(&paths)
+                .env("GLIDEPATH_TOKEN", &ingest)
+                .output()
+                .unwrap()
+        };
+        let first = {
+            let (run, paths) = (run.clone(), paths.clone());
+            tokio::task::spawn_blocking(move || run(paths))
+                .await
+                .unwrap()
+        };
+        let out = String::from_utf8_lossy(&first.stdout).to_string();
+        assert!(
+            first.status.success(),
+            "{out}{}",
+            String::from_utf8_lossy(&first.stderr)
+        );
+        let lines: Vec<&str> = out.lines().collect();
+        let files: usize = m.files.iter().map(|f| f.raw.len()).sum();
+        assert_eq!(lines.len(), files + 1, "{out}");
+        // Dive order: the first line is the lowest cycle's navigation file.
+        let lowest = m.files.iter().map(|f| f.cycle).min().unwrap();
+        assert!(
+            lines[0].contains(&format!(".gli.sub.{lowest}")),
+            "{}",
+            lines[0]
+        );
+        assert!(lines[..files].iter().all(|l| l.contains("stored")), "{out}");
+        assert!(
+            lines[files].starts_with(&format!("{files} files, answer time p50")),
+            "{out}"
+        );
+        // The model learned what the direct replay learns: four fixes used.
+        let used = lines
+            .iter()
+            .filter(|l| l.contains("surfacing used"))
+            .count();
+        assert_eq!(used, 4, "{out}");
+        // Again: every file is a duplicate, and nothing new is learned.
+        let again = tokio::task::spawn_blocking(move || run(paths))
+            .await
+            .unwrap();
+        let out = String::from_utf8_lossy(&again.stdout);
+        assert!(again.status.success());
+        assert_eq!(out.matches("duplicate").count(), files, "{out}");
+        // A file that is no SeaExplorer log is refused before anything is posted.
+        let stray = dir.path().join("notes.txt");
+        std::fs::write(&stray, "pilot notes").unwrap();
+        let base = s.base.clone();
+        let bad = tokio::task::spawn_blocking(move || {
+            std::process::Command::new(env!("CARGO_BIN_EXE_glidepath"))
+                .args(["client", "ingest", "--server", &base, "--glider", "SEA046"])
+                .arg(&stray)
+                .env("GLIDEPATH_TOKEN", "gp_unused")
+                .output()
+                .unwrap()
+        })
+        .await
+        .unwrap();
+        assert!(!bad.status.success());
+        assert!(
+            String::from_utf8_lossy(&bad.stderr).contains("notes.txt"),
+            "{}",
+            String::from_utf8_lossy(&bad.stderr)
+        );
+        s.stop().await;
+    }
+);
