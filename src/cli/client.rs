@@ -321,10 +321,13 @@ async fn ingest(conn: Connection, glider: String, files: Vec<PathBuf>, json: boo
         }
         let f = &a["forecast"];
         println!(
-            "{name:<28} {:<9} surfacing {:<8} heading {:>6.1}°  start {}  end {} ({})  battery {:.1} %  factor {:.3}",
+            "{name:<28} {:<9} surfacing {:<8} heading {:>7}  start {}  end {} ({})  battery {:.1} %  factor {:.3}",
             if duplicate { "duplicate" } else { "stored" },
             a["surfacing"]["status"].as_str().unwrap_or("-"),
-            f["steering"]["heading_deg"].as_f64().unwrap_or(f64::NAN),
+            // No steering once the plan is complete.
+            f["steering"]["heading_deg"]
+                .as_f64()
+                .map_or("–".into(), |h| format!("{h:.1}°")),
             f["start"]["time_s"].as_f64().map_or("?".into(), rfc3339),
             f["end"]["time"].as_str().unwrap_or("?"),
             f["end"]["stop_reason"].as_str().unwrap_or("?"),

@@ -224,6 +224,9 @@ on_both_databases!(
             .iter()
             .filter(|l| l.contains("surfacing used"))
             .count();
+        // Headings while there is one to steer, a dash once the plan is complete, never NaN.
+        assert!(!out.contains("NaN"), "{out}");
+        assert!(lines.iter().any(|l| l.contains('°')), "{out}");
         assert_eq!(used, 4, "{out}");
         // Again: every file is a duplicate, and nothing new is learned.
         let again = tokio::task::spawn_blocking(move || run(paths))
