@@ -1,5 +1,6 @@
-//! Surfacing reports, stored once each (a retransmission finds the first copy) and read back in
-//! time order whatever order they arrived in.
+//! Surfacing reports, stored once each per mission (a retransmission to the same mission finds
+//! the first copy; the same fix after the glider's mission changed is the new mission's) and read
+//! back in time order whatever order they arrived in.
 
 use super::{Store, StoreError, with_pool};
 use crate::store::forecasts::ForecastRow;
@@ -38,16 +39,29 @@ pub enum Recorded {
 }
 
 impl Store {
+    /// The mission's copy of a report, if it was stored before.
     pub async fn surfacing_by_key(
         &self,
-        glider_id: &str,
+        mission_id: &str,
         report_key: &str,
     ) -> Result<Option<SurfacingRow>, StoreError> {
         let row = with_pool!(self, p => sqlx::query_as::<_, SurfacingRow>(&format!(
-            "SELECT {COLUMNS} FROM surfacings WHERE glider_id = $1 AND report_key = $2"
+            "SELECT {COLUMNS} FROM surfacings WHERE mission_id = $1 AND report_key = $2"
         ))
-        .bind(glider_id).bind(report_key).fetch_optional(p).await)?;
+        .bind(mission_id).bind(report_key).fetch_optional(p).await)?;
         Ok(row)
+    }
+
+    /// The mission of the glider's most recently received surfacing.
+    pub async fn last_reported_mission(
+        &self,
+        glider_id: &str,
+    ) -> Result<Option<String>, StoreError> {
+        let row: Option<(String,)> = with_pool!(self, p => sqlx::query_as(
+            "SELECT mission_id FROM surfacings WHERE glider_id = $1 ORDER BY received_at DESC, id DESC LIMIT 1"
+        )
+        .bind(glider_id).fetch_optional(p).await)?;
+        Ok(row.map(|r| r.0))
     }
 
     /// A mission's surfacings in time order.
@@ -76,7 +90,7 @@ impl Store {
                 .bind(&surfacing.mission_id).bind(expected_revision).bind(&surfacing.received_at)
                 .execute(&mut *tx).await?.rows_affected();
             let inserted = sqlx::query(&format!(
-                "INSERT INTO surfacings ({COLUMNS}) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12) ON CONFLICT (glider_id, report_key) DO NOTHING"
+                "INSERT INTO surfacings ({COLUMNS}) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12) ON CONFLICT (mission_id, report_key) DO NOTHING"
             ))
             .bind(&surfacing.id).bind(&surfacing.glider_id).bind(&surfacing.mission_id)
             .bind(&surfacing.report_key).bind(surfacing.time_s).bind(surfacing.dive)
@@ -102,7 +116,7 @@ impl Store {
             Some(false) => Ok(Recorded::Stale),
             None => {
                 let first = self
-                    .surfacing_by_key(&surfacing.glider_id, &surfacing.report_key)
+                    .surfacing_by_key(&surfacing.mission_id, &surfacing.report_key)
                     .await?;
                 match first {
                     Some(row) => Ok(Recorded::Duplicate(Box::new(row))),

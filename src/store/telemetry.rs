@@ -29,17 +29,17 @@ pub struct TelemetryRow {
 const COLUMNS: &str = "id, glider_id, mission_id, name, sha256, kind, cycle, size_bytes, content, summary, surfacing_id, forecast_id, received_at";
 
 impl Store {
-    /// A glider's file of this name and content, if it was stored before.
+    /// The mission's file of this name and content, if it was stored before.
     pub async fn telemetry_file(
         &self,
-        glider_id: &str,
+        mission_id: &str,
         name: &str,
         sha256: &str,
     ) -> Result<Option<TelemetryRow>, StoreError> {
         let row = with_pool!(self, p => sqlx::query_as::<_, TelemetryRow>(&format!(
-            "SELECT {COLUMNS} FROM telemetry_files WHERE glider_id = $1 AND name = $2 AND sha256 = $3"
+            "SELECT {COLUMNS} FROM telemetry_files WHERE mission_id = $1 AND name = $2 AND sha256 = $3"
         ))
-        .bind(glider_id).bind(name).bind(sha256).fetch_optional(p).await)?;
+        .bind(mission_id).bind(name).bind(sha256).fetch_optional(p).await)?;
         Ok(row)
     }
 
@@ -57,10 +57,10 @@ impl Store {
         Ok(rows)
     }
 
-    /// Stores a file; `false` when the same glider, name and content were stored meanwhile.
+    /// Stores a file; `false` when the same mission, name and content were stored meanwhile.
     pub async fn insert_telemetry_file(&self, f: &TelemetryRow) -> Result<bool, StoreError> {
         let n = with_pool!(self, p => sqlx::query(&format!(
-            "INSERT INTO telemetry_files ({COLUMNS}) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13) ON CONFLICT (glider_id, name, sha256) DO NOTHING"
+            "INSERT INTO telemetry_files ({COLUMNS}) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13) ON CONFLICT (mission_id, name, sha256) DO NOTHING"
         ))
         .bind(&f.id).bind(&f.glider_id).bind(&f.mission_id).bind(&f.name).bind(&f.sha256)
         .bind(&f.kind).bind(f.cycle).bind(f.size_bytes).bind(&f.content).bind(&f.summary)

@@ -16,5 +16,6 @@ mod jobs;
 mod msn_missions;
 mod real_replay;
 mod resilience;
+mod retransmissions;
 mod review_findings;
 mod telemetry;

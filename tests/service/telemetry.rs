@@ -120,7 +120,7 @@ on_both_databases!(
         )
         .await;
         assert_eq!(code, 409, "{v}");
-        s.started_mission("SEA-T1", &plan(start, 2.0)).await;
+        let mission = s.started_mission("SEA-T1", &plan(start, 2.0)).await;
         let t = chrono::Utc::now().timestamp() as f64 - 86_400.0;
         for (name, body, needle) in [
             ("notes.txt", b"hello".to_vec(), "not a SeaExplorer"),
@@ -183,6 +183,26 @@ on_both_databases!(
         assert_eq!(code, 200);
         assert_eq!(again["forecast"]["id"], first["forecast"]["id"]);
         assert_eq!(again["file"]["id"], first["file"]["id"]);
+        // The same file after the glider's mission changed is the new mission's.
+        s.ok_post(ADMIN, &format!("/v1/missions/{mission}/end"), &json!({}))
+            .await;
+        let next = s.started_mission("SEA-T1", &plan(start, 2.0)).await;
+        let (code, renewed) = post_file(
+            &s,
+            &ingest,
+            "SEA-T1",
+            "sea.1.gli.sub.1",
+            gli(t, start, 28.0),
+        )
+        .await;
+        assert_eq!(
+            code, 201,
+            "matched with the ended mission's copy: file {}",
+            renewed["file"]["id"]
+        );
+        assert_ne!(renewed["file"]["id"], first["file"]["id"]);
+        assert_eq!(renewed["surfacing"]["mission_id"], next.as_str());
+        assert_eq!(renewed["forecast"]["mission_id"], next.as_str());
         s.stop().await;
     }
 );

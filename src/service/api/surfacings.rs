@@ -1,8 +1,9 @@
 //! `POST /v1/gliders/{id}/surfacings`: a glider at the surface, answered with the heading to
 //! steer and the forecast of the rest of its mission.
 //!
-//! A report is identified by what the glider measured (time, fix, dive), so a retransmission
-//! finds the first copy and gets the same answer. Whether a report may move the model is the
+//! A report is identified by what the glider measured (time, fix, dive) and the mission it is
+//! posted to, so a retransmission finds the first copy and gets the same answer, while the same
+//! fix posted after the glider's mission changed is the new mission's. Whether a report may move the model is the
 //! internal model's call ([`crate::supervision::judge`]): a late, repeated, implausible or
 //! mistimed report is stored, flagged and answered with the forecast in force. The same path
 //! takes the surfacings that telemetry files carry ([`take_report`]).
@@ -522,7 +523,7 @@ pub(crate) async fn take_report(
 ) -> ApiResult<Taken> {
     let fix = report.fix;
     let key = report_key(fix.time_s, fix.position, fix.dive);
-    if let Some(first) = state.store.surfacing_by_key(&glider.id, &key).await? {
+    if let Some(first) = state.store.surfacing_by_key(&ctx.mission.id, &key).await? {
         return stored(state, first).await;
     }
     // One surfacing of a mission at a time on this server; the revision check in the store
@@ -530,7 +531,7 @@ pub(crate) async fn take_report(
     let lock = state.engine.mission_lock(&ctx.mission.id);
     let _guard = lock.lock().await;
     for _ in 0..8 {
-        if let Some(first) = state.store.surfacing_by_key(&glider.id, &key).await? {
+        if let Some(first) = state.store.surfacing_by_key(&ctx.mission.id, &key).await? {
             return stored(state, first).await;
         }
         let mission = state
@@ -663,13 +664,18 @@ pub async fn list(
         .glider(&glider)
         .await?
         .ok_or_else(|| Problem::not_found(format!("no glider `{glider}`")))?;
+    // One mission's reports: the one being flown, else the one the glider last reported to.
+    let mission_id = match state.store.current_mission_of(&glider.id).await? {
+        Some(m) => Some(m.id),
+        None => state.store.last_reported_mission(&glider.id).await?,
+    };
     let mut out = Vec::new();
-    for m in state.store.list_missions(None).await? {
-        if m.glider_id.as_deref() != Some(glider.id.as_str()) {
-            continue;
-        }
-        for s in state.store.surfacings(&m.id).await? {
-            out.push(SurfacingView::from_row(&s)?);
+    if let Some(mission_id) = mission_id {
+        for s in state.store.surfacings(&mission_id).await? {
+            // A mission reassigned to another glider keeps the first glider's reports apart.
+            if s.glider_id == glider.id {
+                out.push(SurfacingView::from_row(&s)?);
+            }
         }
     }
     Ok(Json(out))

@@ -3,7 +3,7 @@
 //! gzipped), answered as a surfacing is.
 //!
 //! Reading the file is the vehicle's business ([`crate::vehicle::seaexplorer::telemetry`]); this
-//! handler stores it (once per glider, name and content), hands what it says to the internal
+//! handler stores it (once per mission, name and content), hands what it says to the internal
 //! model and answers:
 //! - a navigation file's GPS fix becomes a surfacing (judged, stored and answered like a posted
 //!   one), its dive teaches the model the glider's trim and timing, and the forecast starts
@@ -203,7 +203,7 @@ pub async fn post(
         .collect();
     if let Some(row) = state
         .store
-        .telemetry_file(&glider.id, &query.file, &sha256)
+        .telemetry_file(&mission.id, &query.file, &sha256)
         .await?
     {
         return stored_answer(&state, &row).await;
@@ -346,7 +346,7 @@ pub async fn post(
         // The same file was stored by a request racing this one: its answer stands.
         if let Some(first) = state
             .store
-            .telemetry_file(&glider.id, &query.file, &row.sha256)
+            .telemetry_file(&mission.id, &query.file, &row.sha256)
             .await?
         {
             return stored_answer(&state, &first).await;
