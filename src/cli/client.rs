@@ -42,14 +42,19 @@ pub enum ClientCommand {
         /// GPS fix time, RFC 3339.
         #[arg(long)]
         time: String,
+        /// GPS latitude, degrees north.
         #[arg(long, allow_hyphen_values = true)]
         lat: f64,
+        /// GPS longitude, degrees east.
         #[arg(long, allow_hyphen_values = true)]
         lon: f64,
+        /// Number of the dive (cycle) just finished.
         #[arg(long)]
         dive: u32,
+        /// Battery left as the glider reports it, percent.
         #[arg(long)]
         battery_percent: Option<f64>,
+        /// Energy used since launch as the glider counts it, Wh.
         #[arg(long)]
         energy_used_wh: Option<f64>,
         /// Battery voltage (read through the pack's voltage curve when nothing better is given).
@@ -75,6 +80,7 @@ pub enum ClientCommand {
     Forecast {
         #[command(flatten)]
         conn: Connection,
+        /// Mission id.
         #[arg(long)]
         mission: String,
     },

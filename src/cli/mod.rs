@@ -54,6 +54,7 @@ enum Command {
         plans: Vec<PathBuf>,
         #[command(flatten)]
         env: EnvOptions,
+        /// Print one JSON object per plan (its environment, notes and metrics) instead of a table.
         #[arg(long)]
         json: bool,
     },
@@ -68,6 +69,7 @@ enum Command {
         /// Ballast, cc (signed: negative dives, positive climbs; the sign picks the direction).
         #[arg(long, allow_hyphen_values = true)]
         ballast: Option<f64>,
+        /// Print the solutions as JSON instead of a table.
         #[arg(long)]
         json: bool,
         /// Vehicle configuration file (default: the built-in config/seaexplorer.toml).
@@ -83,6 +85,7 @@ enum Command {
         /// Seconds skipped at both ends of each steady glide.
         #[arg(long, default_value_t = 60.0)]
         edge_s: f64,
+        /// Print the fit, its residuals and warnings as one JSON object instead of tables.
         #[arg(long)]
         json: bool,
         /// Vehicle configuration whose coefficients start the fit and are compared.
@@ -148,13 +151,15 @@ enum DataCommand {
     /// Write the built-in SYNTHETIC Ligurian Sea currents as a CF-NetCDF file (MEDSEA-like:
     /// 1/24°, 74 depth levels, daily).
     ExportScenario {
+        /// The NetCDF file to write.
         out: PathBuf,
-        /// Days of daily fields from 2024-03-01.
+        /// Days covered from 2024-03-01T00:00Z (daily means stamped at noon, from the noon before).
         #[arg(long, default_value_t = 15)]
         days: usize,
     },
     /// Download a dataset over HTTP(S) into a local cache (resumable).
     Fetch {
+        /// HTTP(S) address of the file (an OPeNDAP/ERDDAP subset URL, say).
         url: String,
         /// Where to put the file (default: the cache, keyed by URL).
         #[arg(long)]
@@ -883,8 +888,8 @@ fn simulate(
         write_outputs(dir, &resolved, &result, &steps, compute_ms)?;
         if !opts.json {
             println!(
-                "\n  wrote {}/steps.csv, result.json, track.geojson",
-                dir.display()
+                "\n  wrote {}, result.json, track.geojson",
+                dir.join("steps.csv").display()
             );
         }
     }
@@ -956,23 +961,88 @@ fn compare(paths: &[PathBuf], env_opts: &EnvOptions, json: bool) -> Result<()> {
             MissionState::at_launch(&resolved),
             &mut glidepath::dive::NoSteps,
         );
-        results.push((label.clone(), resolved, r));
+        let described = DescribedEnvironment::of(&env);
+        results.push((label.clone(), resolved, r, described));
     }
     if json {
-        for (label, _, r) in &results {
+        for (label, _, r, e) in &results {
             println!(
                 "{}",
-                serde_json::json!({"scenario": label, "metrics": r.metrics})
+                serde_json::json!({
+                    "scenario": label,
+                    "environment": {
+                        "currents": e.currents, "bathymetry": e.bathymetry, "density": e.density,
+                    },
+                    "notes": e.notes,
+                    "metrics": r.metrics,
+                })
             );
         }
     } else {
+        // The environment once when every variant flew the same one, else per variant: a
+        // comparison is only as good as the water it was flown in.
+        let same = results.windows(2).all(|w| w[0].3.lines() == w[1].3.lines());
+        for (label, _, _, e) in &results {
+            if !same {
+                println!("  {label}");
+            }
+            for (key, value) in e.lines() {
+                println!("  {key:<12} {value}");
+            }
+            if same {
+                break;
+            }
+        }
+        for (label, _, _, e) in &results {
+            for note in &e.notes {
+                println!("  note         {label}: {note}");
+            }
+        }
+        println!();
         let cols: Vec<_> = results
             .iter()
-            .map(|(l, p, r)| (l.clone(), p, &r.metrics))
+            .map(|(l, p, r, _)| (l.clone(), p, &r.metrics))
             .collect();
         print!("{}", report::comparison_table(&cols));
     }
     Ok(())
+}
+
+/// What a run flew through, as the summaries print it.
+struct DescribedEnvironment {
+    currents: String,
+    bathymetry: String,
+    density: String,
+    notes: Vec<String>,
+}
+
+impl DescribedEnvironment {
+    /// Call after the run: the notes include the current samples that fell back to zero.
+    fn of(env: &LoadedEnvironment) -> Self {
+        let mut notes = env.notes.clone();
+        if let Some(f) = &env.file_currents {
+            if f.fallback_samples() > 0 {
+                notes.push(format!(
+                    "{} current samples had no valid data around them (land) and used zero current",
+                    f.fallback_samples()
+                ));
+            }
+        }
+        Self {
+            currents: env.currents.describe(),
+            bathymetry: env.bathymetry.describe(),
+            density: env.density.describe(),
+            notes,
+        }
+    }
+
+    fn lines(&self) -> [(&'static str, &str); 3] {
+        [
+            ("currents", self.currents.as_str()),
+            ("bathymetry", self.bathymetry.as_str()),
+            ("density", self.density.as_str()),
+        ]
+    }
 }
 
 fn flight(
@@ -998,7 +1068,10 @@ fn flight(
         }
         _ => bail!("give either --vz or --ballast"),
     };
-    let solutions: Vec<_> = solutions.into_iter().collect::<Result<_, _>>()?;
+    let solutions: Vec<_> = match solutions.into_iter().collect::<Result<_, _>>() {
+        Ok(s) => s,
+        Err(e) => return Err(with_reachable_speed(e, &vehicle, pitch)),
+    };
     if json {
         println!("{}", serde_json::to_string_pretty(&solutions)?);
         return Ok(());
@@ -1025,6 +1098,32 @@ fn flight(
         );
     }
     Ok(())
+}
+
+/// A vertical speed beyond the buoyancy engine, with the speed the full engine gives at that
+/// pitch: what the user can ask for instead.
+fn with_reachable_speed(
+    e: glidepath::vehicle::FlightError,
+    vehicle: &dyn Vehicle,
+    pitch: f64,
+) -> anyhow::Error {
+    let glidepath::vehicle::FlightError::BallastLimit {
+        direction,
+        limit_cc,
+        ..
+    } = &e
+    else {
+        return e.into();
+    };
+    let full_cc = -direction.depth_sign() * limit_cc;
+    match vehicle.steady_flight(pitch, *direction, VerticalTarget::Ballast { cc: full_cc }) {
+        Ok(s) => anyhow!(
+            "{e}; at {pitch}° the full {full_cc:+.0} cc gives {:.3} m/s: ask for at most that, or change the pitch",
+            // Rounded down, so that the speed printed is one the engine reaches.
+            (s.vertical_speed_mps * 1e3).floor() / 1e3
+        ),
+        Err(_) => e.into(),
+    }
 }
 
 fn calibrate(dirs: &[PathBuf], edge_s: f64, json: bool, vehicle_path: Option<&Path>) -> Result<()> {
@@ -1294,7 +1393,11 @@ fn data(command: DataCommand) -> Result<()> {
                 bail!("--days must be 1 to 400");
             }
             let plan = scenarios::sea041();
-            let field = scenarios::ligurian_sea_for(&plan).gridded_currents(days)?;
+            let scenario = scenarios::ligurian_sea_for(&plan);
+            // Daily means stamped at noon, from the noon before the first day: a plan starting at
+            // any hour of 2024-03-01 is covered from its first step, and `--days N` covers N days.
+            let noon_before_s = scenario.epoch_s - 43_200.0;
+            let field = scenario.gridded_currents_from(noon_before_s, days + 1)?;
             glidepath::env::netcdf::export::write_currents(
                 &field,
                 &out,
@@ -1306,6 +1409,27 @@ fn data(command: DataCommand) -> Result<()> {
         DataCommand::Fetch { url, out, cache } => {
             fetch::fetch(&url, out.as_deref(), cache.as_deref())
         }
+    }
+}
+
+/// The file's fill markers as a reader of the file would write them (`9.97e36`, not Rust's debug
+/// form of an option).
+fn fill_text(fill_value: Option<f64>, missing_value: Option<f64>) -> String {
+    let number = |v: f64| {
+        if v != 0.0 && v.is_finite() && !(1e-3..1e6).contains(&v.abs()) {
+            format!("{v:.3e}")
+        } else {
+            format!("{v}")
+        }
+    };
+    let marks: Vec<String> = [("_FillValue", fill_value), ("missing_value", missing_value)]
+        .into_iter()
+        .filter_map(|(name, v)| v.map(|v| format!("{name} {}", number(v))))
+        .collect();
+    if marks.is_empty() {
+        "no _FillValue or missing_value; NaN is masked, never reaches the glider".into()
+    } else {
+        format!("{}: masked, never reaches the glider", marks.join(", "))
     }
 }
 
@@ -1384,13 +1508,7 @@ fn inspection_text(i: &glidepath::env::netcdf::Inspection) -> String {
                 "packing".into(),
                 r.packing.clone().unwrap_or_else(|| "none".into()),
             ));
-            rows.push((
-                "fill".into(),
-                format!(
-                    "_FillValue {:?}, missing_value {:?}: masked, never reaches the glider",
-                    r.fill_value, r.missing_value
-                ),
-            ));
+            rows.push(("fill".into(), fill_text(r.fill_value, r.missing_value)));
             for n in &r.notes {
                 rows.push(("note".into(), n.clone()));
             }
@@ -1405,8 +1523,16 @@ fn inspection_text(i: &glidepath::env::netcdf::Inspection) -> String {
             rows.push((
                 "variable".into(),
                 format!(
-                    "{} ({}, {:?}, × {} to metres)",
-                    r.variable.name, r.variable.found_by, r.variable.sign, r.variable.to_metres
+                    "{} ({}, {}, × {} to metres)",
+                    r.variable.name,
+                    r.variable.found_by,
+                    match r.variable.sign {
+                        glidepath::env::netcdf::bathymetry::Sign::PositiveUp =>
+                            "elevation, negative below sea level",
+                        glidepath::env::netcdf::bathymetry::Sign::PositiveDown =>
+                            "depth, positive below sea level",
+                    },
+                    r.variable.to_metres
                 ),
             ));
             rows.push((
@@ -1448,4 +1574,47 @@ fn inspection_text(i: &glidepath::env::netcdf::Inspection) -> String {
         }
     }
     report::two_columns(&rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::CommandFactory;
+
+    /// Every subcommand and every option of every subcommand, with the path to it.
+    fn options(cmd: &clap::Command, path: &str, out: &mut Vec<(String, clap::Arg)>) {
+        for arg in cmd.get_arguments() {
+            out.push((path.to_string(), arg.clone()));
+        }
+        for sub in cmd.get_subcommands() {
+            options(sub, &format!("{path} {}", sub.get_name()), out);
+        }
+    }
+
+    #[test]
+    fn every_command_and_option_says_what_it_does() {
+        let cmd = Cli::command();
+        let mut args = Vec::new();
+        options(&cmd, "glidepath", &mut args);
+        assert!(args.len() > 50, "only {} options found", args.len());
+        let silent: Vec<String> = args
+            .iter()
+            .filter(|(_, a)| !matches!(a.get_id().as_str(), "help" | "version"))
+            .filter(|(_, a)| a.get_help().is_none_or(|h| h.to_string().trim().is_empty()))
+            .map(|(path, a)| format!("{path} --{}", a.get_id()))
+            .collect();
+        assert!(silent.is_empty(), "options without help: {silent:?}");
+        fn commands(cmd: &clap::Command, path: &str, out: &mut Vec<String>) {
+            for sub in cmd.get_subcommands() {
+                let here = format!("{path} {}", sub.get_name());
+                if sub.get_about().is_none() && sub.get_name() != "help" {
+                    out.push(here.clone());
+                }
+                commands(sub, &here, out);
+            }
+        }
+        let mut quiet = Vec::new();
+        commands(&cmd, "glidepath", &mut quiet);
+        assert!(quiet.is_empty(), "commands without help: {quiet:?}");
+    }
 }

@@ -30,6 +30,7 @@ pub enum TokenCommand {
     },
     /// Revoke a token by id.
     Revoke {
+        /// The token's id (as `token list` prints it), not the secret.
         id: String,
         #[command(flatten)]
         db: DbOptions,
@@ -73,8 +74,11 @@ fn init_logging(config: &ServiceConfig) {
     let filter = EnvFilter::try_from_default_env()
         .or_else(|_| EnvFilter::try_new(&config.log_level))
         .unwrap_or_else(|_| EnvFilter::new("info"));
+    use std::io::IsTerminal;
+    // Colours only for a person at a terminal: escape codes in a log file or a journal are noise.
     let builder = tracing_subscriber::fmt()
         .with_env_filter(filter)
+        .with_ansi(std::io::stderr().is_terminal())
         .with_writer(std::io::stderr);
     if config.log_format == "json" {
         let _ = builder.json().try_init();

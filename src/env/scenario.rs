@@ -73,11 +73,21 @@ impl LigurianSea {
     /// levels, with daily fields for `days` days from the epoch: a MEDSEA-like product. Land and
     /// cells below the seabed are NaN, as in the real product.
     pub fn gridded_currents(&self, days: usize) -> Result<GridCurrentField, GridError> {
+        self.gridded_currents_from(self.epoch_s + 43_200.0, days)
+    }
+
+    /// The same grid with daily samples from `first_time_s` on (daily means are stamped at noon,
+    /// so an export that must cover a plan starting on the epoch day begins the day before).
+    pub fn gridded_currents_from(
+        &self,
+        first_time_s: f64,
+        days: usize,
+    ) -> Result<GridCurrentField, GridError> {
         let step = 1.0 / 24.0;
         let lon = Axis::regular("longitude", 6.5, step, 80)?;
         let lat = Axis::regular("latitude", 42.0, step, 61)?;
         let depth = Axis::new("depth", MEDSEA_DEPTH_LEVELS_M.to_vec())?;
-        let time = Axis::regular("time", self.epoch_s + 43_200.0, 86_400.0, days.max(1))?;
+        let time = Axis::regular("time", first_time_s, 86_400.0, days.max(1))?;
         let size = time.len() * depth.len() * lat.len() * lon.len();
         let (mut east, mut north) = (Vec::with_capacity(size), Vec::with_capacity(size));
         for &t in time.values() {
