@@ -151,6 +151,11 @@ impl TruthOptions {
 
     /// The surfacings of the true mission.
     fn simulate(&self, plan: &MissionPlan) -> Result<Vec<SurfacingRecord>> {
+        Ok(self.true_mission(plan)?.surfacings)
+    }
+
+    /// The true mission: its surfacings, and its end to judge the forecasts by.
+    fn true_mission(&self, plan: &MissionPlan) -> Result<glidepath::mission::MissionResult> {
         let (e, n) = self
             .current
             .split_once(',')
@@ -184,7 +189,7 @@ impl TruthOptions {
             result.metrics.energy_left_percent,
             result.metrics.stop_reason
         );
-        Ok(result.surfacings)
+        Ok(result)
     }
 }
 
@@ -230,6 +235,20 @@ impl Api {
         path: &str,
         body: Option<&Value>,
     ) -> Result<Value> {
+        let (status, value) = self.request(method, path, body).await?;
+        if !status.is_success() {
+            bail!("{path}: {status}: {value}");
+        }
+        Ok(value)
+    }
+
+    /// The answer's status and body, whatever the status.
+    async fn request(
+        &self,
+        method: reqwest::Method,
+        path: &str,
+        body: Option<&Value>,
+    ) -> Result<(reqwest::StatusCode, Value)> {
         let mut req = self
             .http
             .request(method, format!("{}{path}", self.base))
@@ -243,10 +262,10 @@ impl Api {
             .with_context(|| format!("cannot reach {}", self.base))?;
         let status = resp.status();
         let text = resp.text().await?;
-        if !status.is_success() {
-            bail!("{path}: {status}: {text}");
-        }
-        Ok(serde_json::from_str(&text).unwrap_or(Value::String(text)))
+        Ok((
+            status,
+            serde_json::from_str(&text).unwrap_or(Value::String(text)),
+        ))
     }
 }
 
@@ -383,7 +402,11 @@ pub fn run(command: ClientCommand) -> Result<()> {
                     "battery_percent": battery_percent, "energy_used_wh": energy_used_wh,
                     "voltage_v": voltage});
                 let answer = api
-                    .call(reqwest::Method::POST, &format!("/v1/gliders/{glider}/surfacings"), Some(&body))
+                    .call(
+                        reqwest::Method::POST,
+                        &format!("/v1/gliders/{glider}/surfacings"),
+                        Some(&body),
+                    )
                     .await?;
                 println!("{}", serde_json::to_string_pretty(&answer)?);
                 Ok(())
@@ -397,7 +420,11 @@ pub fn run(command: ClientCommand) -> Result<()> {
             ClientCommand::Forecast { conn, mission } => {
                 let api = Api::new(&conn)?;
                 let f = api
-                    .call(reqwest::Method::GET, &format!("/v1/missions/{mission}/forecast"), None)
+                    .call(
+                        reqwest::Method::GET,
+                        &format!("/v1/missions/{mission}/forecast"),
+                        None,
+                    )
                     .await?;
                 println!("{}", serde_json::to_string_pretty(&f)?);
                 Ok(())
@@ -411,33 +438,8 @@ pub fn run(command: ClientCommand) -> Result<()> {
             } => {
                 let api = Api::new(&conn)?;
                 let plan = truth.plan()?;
-                let surfacings = truth.simulate(&plan)?;
-                let end = surfacings.last().map_or(0.0, |s| s.time_s);
-                let end_energy = surfacings.last().map_or(0.0, |s| s.energy_left_percent);
-                for s in surfacings.iter().take(limit.unwrap_or(usize::MAX)) {
-                    let a = api
-                        .call(
-                            reqwest::Method::POST,
-                            &format!("/v1/gliders/{glider}/surfacings"),
-                            Some(&surfacing_body(s, !no_dead_reckoning)),
-                        )
-                        .await?;
-                    let f = &a["forecast"];
-                    let t = chrono::DateTime::parse_from_rfc3339(f["end"]["time"].as_str().unwrap_or(""))
-                        .map(|t| t.timestamp() as f64)
-                        .unwrap_or(f64::NAN);
-                    println!(
-                        "dive {:>4}  heading {:>6.1}°  end {} ({:+.1} h)  energy left {:.2} % ({:+.2})  factor {:.3}",
-                        s.dive,
-                        f["steering"]["heading_deg"].as_f64().unwrap_or(f64::NAN),
-                        f["end"]["time"].as_str().unwrap_or("?"),
-                        (t - end) / 3600.0,
-                        f["end"]["energy_left_percent"].as_f64().unwrap_or(f64::NAN),
-                        f["end"]["energy_left_percent"].as_f64().unwrap_or(f64::NAN) - end_energy,
-                        f["energy_calibration"]["factor"].as_f64().unwrap_or(f64::NAN),
-                    );
-                }
-                Ok(())
+                let truth = truth.true_mission(&plan)?;
+                replay(&api, &glider, &truth, limit, !no_dead_reckoning).await
             }
             ClientCommand::Load {
                 conn,
@@ -450,6 +452,83 @@ pub fn run(command: ClientCommand) -> Result<()> {
             } => load(conn, gliders, surfacings, rate, dataset, label, truth).await,
         }
     })
+}
+
+/// Posts a true mission's surfacings one by one and prints how each forecast compares with the
+/// truth's end. A replay is a mission from launch: a glider whose mission already took reports
+/// is refused before anything is posted, and a report the service already had (or did not use)
+/// stops the replay, since the comparison would then mix two missions.
+async fn replay(
+    api: &Api,
+    glider: &str,
+    truth: &glidepath::mission::MissionResult,
+    limit: Option<usize>,
+    dead_reckoning: bool,
+) -> Result<()> {
+    let reports_path = format!("/v1/gliders/{glider}/surfacings");
+    // Pilot and admin tokens may read what the mission holds; an ingest token may not, and its
+    // replay is checked on the answers instead.
+    let (status, held) = api
+        .request(reqwest::Method::GET, &reports_path, None)
+        .await?;
+    if status.is_success() {
+        if let Some(last) = held.as_array().and_then(|a| a.last()) {
+            bail!(
+                "glider {glider}'s mission {} already holds {} surfacings (the last: dive {} at {}); a replay flies a true mission from launch and would mix the two: start a new mission for the glider first",
+                last["mission_id"].as_str().unwrap_or("?"),
+                held.as_array().map_or(0, Vec::len),
+                last["dive"],
+                last["time"].as_str().unwrap_or("?"),
+            );
+        }
+    }
+    let end_s = truth.metrics.end_time_s;
+    let end_energy = truth.metrics.energy_left_percent;
+    for s in truth.surfacings.iter().take(limit.unwrap_or(usize::MAX)) {
+        let (status, a) = api
+            .request(
+                reqwest::Method::POST,
+                &reports_path,
+                Some(&surfacing_body(s, dead_reckoning)),
+            )
+            .await?;
+        if !status.is_success() {
+            bail!("{reports_path}: {status}: {a}");
+        }
+        let used = a["surfacing"]["status"].as_str().unwrap_or("?");
+        if status == reqwest::StatusCode::OK || used != "used" {
+            bail!(
+                "dive {}: the service {} this report (status {used}, mission {}): the glider's mission holds reports of another run; start a new mission for the glider first",
+                s.dive,
+                if status == reqwest::StatusCode::OK {
+                    "already had"
+                } else {
+                    "did not use"
+                },
+                a["surfacing"]["mission_id"].as_str().unwrap_or("?"),
+            );
+        }
+        let f = &a["forecast"];
+        let end = f["end"]["time"].as_str().unwrap_or("?");
+        let t = chrono::DateTime::parse_from_rfc3339(end)
+            .map(|t| t.timestamp() as f64)
+            .unwrap_or(f64::NAN);
+        let energy = f["end"]["energy_left_percent"].as_f64().unwrap_or(f64::NAN);
+        // No heading once the plan is done: the mission ends with this report.
+        let heading = f["steering"]["heading_deg"]
+            .as_f64()
+            .map_or("    —".to_string(), |h| format!("{h:>5.1}°"));
+        println!(
+            "dive {:>4}  heading {heading}  end {end} ({:+.1} h against the truth)  energy left {energy:.2} % ({:+.2})  factor {:.3}",
+            s.dive,
+            (t - end_s) / 3600.0,
+            energy - end_energy,
+            f["energy_calibration"]["factor"]
+                .as_f64()
+                .unwrap_or(f64::NAN),
+        );
+    }
+    Ok(())
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -619,7 +619,8 @@ impl AppState {
         trigger: &str,
         job_id: Option<String>,
     ) -> ApiResult<Option<StoredForecast>> {
-        self.replan_with(mission_id, trigger, job_id, &|_| {}).await
+        self.replan_with(mission_id, trigger, job_id, false, &|_| {})
+            .await
     }
 
     /// Changes the mission's model (what a telemetry file taught it) and forecasts again; the
@@ -633,7 +634,9 @@ impl AppState {
         // One change of a mission's model at a time on this server, like surfacings.
         let lock = self.engine.mission_lock(mission_id);
         let _guard = lock.lock().await;
-        self.replan_with(mission_id, trigger, None, &change)
+        // A completed mission still learns from its last files (the payload file of the cycle
+        // that completed it).
+        self.replan_with(mission_id, trigger, None, true, &change)
             .await?
             .ok_or_else(|| {
                 Problem::conflict(format!(
@@ -647,13 +650,25 @@ impl AppState {
         mission_id: &str,
         trigger: &str,
         job_id: Option<String>,
+        completed_too: bool,
         change: &(dyn Fn(&mut ModelState) + Send + Sync),
     ) -> ApiResult<Option<StoredForecast>> {
         for _ in 0..5 {
             let Some(mission) = self.store.mission(mission_id).await? else {
                 return Err(Problem::not_found(format!("no mission {mission_id}")));
             };
-            if !matches!(mission.status.as_str(), "active" | "paused") {
+            let flown = matches!(mission.status.as_str(), "active" | "paused");
+            let completed = completed_too
+                && mission.status == "ended"
+                && match mission.glider_id.as_deref() {
+                    Some(g) => self
+                        .store
+                        .completed_mission_of(g)
+                        .await?
+                        .is_some_and(|m| m.id == mission.id),
+                    None => false,
+                };
+            if !(flown || completed) {
                 return Ok(None);
             }
             let revision = mission.revision;

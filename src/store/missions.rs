@@ -105,6 +105,28 @@ impl Store {
         Ok(row)
     }
 
+    /// The glider's last mission if the surfacing that completed its plan ended it: it still
+    /// takes the glider's reports and files (the payload file of its last cycle, fixes while the
+    /// glider waits for recovery) until another mission of the glider starts or ends.
+    pub async fn completed_mission_of(
+        &self,
+        glider_id: &str,
+    ) -> Result<Option<MissionRow>, StoreError> {
+        let row = with_pool!(self, p => sqlx::query_as::<_, MissionRow>(&format!(
+            "SELECT {COLUMNS} FROM missions m WHERE glider_id = $1 AND status <> 'planned' ORDER BY updated_at DESC, id DESC LIMIT 1"
+        ))
+        .bind(glider_id).fetch_optional(p).await)?;
+        let Some(row) = row.filter(|m| m.status == "ended") else {
+            return Ok(None);
+        };
+        let completed = self
+            .mission_events(&row.id)
+            .await?
+            .last()
+            .is_some_and(|e| e.action == "complete");
+        Ok(completed.then_some(row))
+    }
+
     /// Changes the status (and optionally the glider) if the mission is still at
     /// `expected_revision`; records the event. `false` when someone else changed it first.
     #[allow(clippy::too_many_arguments)]

@@ -39,7 +39,8 @@ pub enum Recorded {
 }
 
 impl Store {
-    /// The mission's copy of a report, if it was stored before.
+    /// The mission's copy of a report, if it was stored before (whatever the mission's status:
+    /// the retransmission of the report that completed the plan still finds its answer).
     pub async fn surfacing_by_key(
         &self,
         mission_id: &str,
@@ -81,6 +82,7 @@ impl Store {
         expected_revision: i64,
         surfacing: &SurfacingRow,
         forecast: Option<&ForecastRow>,
+        completes_plan: Option<&str>,
     ) -> Result<Recorded, StoreError> {
         // The first statement writes, so that an SQLite transaction takes the write lock at once
         // and never has to upgrade a read lock (which fails instead of waiting).
@@ -106,6 +108,17 @@ impl Store {
             } else {
                 if let Some(forecast) = forecast {
                     crate::store::forecasts::insert_forecast!(&mut *tx, forecast).await?;
+                }
+                // The report that completes the plan ends the mission in the same transaction,
+                // so no later report can be taken by a mission whose plan is done.
+                if let Some(detail) = completes_plan {
+                    sqlx::query("UPDATE missions SET status = 'ended', updated_at = $2 WHERE id = $1")
+                        .bind(&surfacing.mission_id).bind(&surfacing.received_at)
+                        .execute(&mut *tx).await?;
+                    sqlx::query("INSERT INTO mission_events (id, mission_id, action, detail, author, created_at) VALUES ($1, $2, 'complete', $3, 'glidepath', $4)")
+                        .bind(crate::store::new_id()).bind(&surfacing.mission_id).bind(detail)
+                        .bind(&surfacing.received_at)
+                        .execute(&mut *tx).await?;
                 }
                 tx.commit().await?;
                 Ok(Some(true))

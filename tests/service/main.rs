@@ -11,8 +11,10 @@ mod harness;
 
 mod api;
 mod auth;
+mod client_replay;
 mod internal_model;
 mod jobs;
+mod mission_completion;
 mod msn_missions;
 mod real_replay;
 mod resilience;

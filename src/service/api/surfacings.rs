@@ -421,16 +421,9 @@ pub async fn post(
     JsonBody(body): JsonBody<SurfacingBody>,
 ) -> ApiResult<Response> {
     let glider = ingest_glider(&state, &caller, &glider).await?;
-    let mission = state
-        .store
-        .current_mission_of(&glider.id)
-        .await?
-        .ok_or_else(|| {
-            Problem::conflict(format!(
-                "glider {} flies no active mission: start one before posting surfacings",
-                glider.name
-            ))
-        })?;
+    let Some(mission) = reporting_mission(&state, &glider).await? else {
+        return retransmitted_after_the_end(&state, &glider, body).await;
+    };
     tracing::Span::current().record("mission", mission.id.as_str());
     let ctx = state.mission_context(mission).await?;
     let checked = check(
@@ -454,6 +447,75 @@ pub async fn post(
     )
     .await?;
     answer(&taken.row, taken.view, taken.duplicate)
+}
+
+/// Whether an ended mission was ended by the report that completed its plan (and so still takes
+/// the glider's reports).
+async fn is_completed(
+    state: &AppState,
+    mission: &crate::store::missions::MissionRow,
+) -> ApiResult<bool> {
+    let Some(glider) = mission.glider_id.as_deref() else {
+        return Ok(false);
+    };
+    Ok(state
+        .store
+        .completed_mission_of(glider)
+        .await?
+        .is_some_and(|m| m.id == mission.id))
+}
+
+/// The mission a glider's reports go to: the one it flies, else the one whose plan it just
+/// completed (its last files and fixes still belong there).
+pub(crate) async fn reporting_mission(
+    state: &AppState,
+    glider: &GliderRow,
+) -> ApiResult<Option<crate::store::missions::MissionRow>> {
+    if let Some(m) = state.store.current_mission_of(&glider.id).await? {
+        return Ok(Some(m));
+    }
+    Ok(state.store.completed_mission_of(&glider.id).await?)
+}
+
+/// A report to a glider that flies no mission: the retransmission of a report its last mission
+/// took (the one that completed the plan, say) gets that answer; anything else is refused.
+async fn retransmitted_after_the_end(
+    state: &AppState,
+    glider: &GliderRow,
+    body: SurfacingBody,
+) -> ApiResult<Response> {
+    let refused = |why: String| {
+        Problem::conflict(format!(
+            "glider {} flies no active mission{why}: start one before posting surfacings",
+            glider.name
+        ))
+    };
+    let Some(mission_id) = state.store.last_reported_mission(&glider.id).await? else {
+        return Err(refused(String::new()));
+    };
+    let Some(mission) = state.store.mission(&mission_id).await? else {
+        return Err(refused(String::new()));
+    };
+    let why = format!(" (its last mission {} is {})", mission.id, mission.status);
+    let ctx = state.mission_context(mission).await?;
+    let Ok(checked) = check(
+        body,
+        &ctx.resolved,
+        ctx.vehicle.as_ref(),
+        crate::service::now_s(),
+        true,
+    ) else {
+        return Err(refused(why));
+    };
+    let fix = checked.fix;
+    let key = report_key(fix.time_s, fix.position, fix.dive);
+    match state.store.surfacing_by_key(&ctx.mission.id, &key).await? {
+        Some(first) => {
+            let taken = stored(state, first).await?;
+            answer(&taken.row, taken.view, true)
+        }
+        None => Err(refused(why)),
+    }
 }
 
 /// The glider a report is posted for, if the caller may post for it. An ingest token learns
@@ -539,7 +601,8 @@ pub(crate) async fn take_report(
             .mission(&ctx.mission.id)
             .await?
             .ok_or_else(|| Problem::not_found("the mission disappeared"))?;
-        if !matches!(mission.status.as_str(), "active" | "paused") {
+        let flown = matches!(mission.status.as_str(), "active" | "paused");
+        if !flown && !is_completed(state, &mission).await? {
             return Err(Problem::conflict(format!(
                 "mission {} is {}: it takes no more surfacings",
                 mission.id, mission.status
@@ -626,9 +689,23 @@ pub(crate) async fn take_report(
             ),
             received_at: crate::service::now_rfc3339(),
         };
+        // A used fix from which no segment is left to fly (it validated the last waypoint)
+        // completes the plan.
+        let completes_plan = (flown && row.flag.is_none() && view.steering.is_none()).then(|| {
+            format!(
+                "dive {}'s fix at {} completed the plan",
+                fix.dive,
+                crate::report::rfc3339(fix.time_s)
+            )
+        });
         match state
             .store
-            .record_surfacing(revision, &row, forecast_row.as_ref())
+            .record_surfacing(
+                revision,
+                &row,
+                forecast_row.as_ref(),
+                completes_plan.as_deref(),
+            )
             .await?
         {
             Recorded::Stored => {

@@ -186,9 +186,7 @@ pub async fn post(
 ) -> ApiResult<Response> {
     let glider = super::surfacings::ingest_glider(&state, &caller, &glider).await?;
     let name = checked_name(&query.file)?;
-    let mission = state
-        .store
-        .current_mission_of(&glider.id)
+    let mission = crate::service::api::surfacings::reporting_mission(&state, &glider)
         .await?
         .ok_or_else(|| {
             Problem::conflict(format!(
