@@ -15,14 +15,14 @@ RUN apt-get update \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --home-dir /var/lib/glidepath --create-home glidepath
 COPY --from=build /out/glidepath /usr/local/bin/glidepath
-COPY config/glidepath.example.toml /etc/glidepath/glidepath.toml
+# The image's own settings (listen on every interface, data in the volume, JSON logs); the
+# environment still overrides any of them.
+COPY docker/glidepath.toml /etc/glidepath/glidepath.toml
 USER glidepath
 WORKDIR /var/lib/glidepath
-ENV GLIDEPATH_LISTEN=0.0.0.0:8080 \
-    GLIDEPATH_DATABASE_URL=sqlite:/var/lib/glidepath/glidepath.db \
-    GLIDEPATH_DATA_DIR=/var/lib/glidepath/data \
-    GLIDEPATH_LOG_FORMAT=json
 VOLUME /var/lib/glidepath
 EXPOSE 8080
+HEALTHCHECK --interval=10s --timeout=5s --start-period=10s --retries=3 \
+    CMD ["glidepath", "client", "health", "--server", "http://127.0.0.1:8080"]
 ENTRYPOINT ["glidepath"]
 CMD ["serve", "--config", "/etc/glidepath/glidepath.toml"]

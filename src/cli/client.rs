@@ -76,6 +76,20 @@ pub enum ClientCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Exit 0 when the service answers that it is ready (its database reachable), 1 otherwise:
+    /// a container health check.
+    Health {
+        /// Service URL.
+        #[arg(
+            long,
+            env = "GLIDEPATH_SERVER",
+            default_value = "http://127.0.0.1:8080"
+        )]
+        server: String,
+        /// Seconds to wait for the answer.
+        #[arg(long, default_value_t = 5.0)]
+        timeout_s: f64,
+    },
     /// Print the newest forecast of a mission (JSON).
     Forecast {
         #[command(flatten)]
@@ -417,6 +431,27 @@ pub fn run(command: ClientCommand) -> Result<()> {
                 files,
                 json,
             } => ingest(conn, glider, files, json).await,
+            ClientCommand::Health { server, timeout_s } => {
+                glidepath::service::install_crypto_provider();
+                if !(timeout_s.is_finite() && timeout_s > 0.0) {
+                    bail!("--timeout-s must be a positive number of seconds");
+                }
+                let url = format!("{}/readyz", server.trim_end_matches('/'));
+                let resp = reqwest::Client::builder()
+                    .timeout(Duration::from_secs_f64(timeout_s))
+                    .build()?
+                    .get(&url)
+                    .send()
+                    .await
+                    .with_context(|| format!("cannot reach {url}"))?;
+                let status = resp.status();
+                let text = resp.text().await.unwrap_or_default();
+                if !status.is_success() {
+                    bail!("{url}: {status}: {}", text.trim());
+                }
+                println!("{}", text.trim());
+                Ok(())
+            }
             ClientCommand::Forecast { conn, mission } => {
                 let api = Api::new(&conn)?;
                 let f = api

@@ -12,6 +12,7 @@ mod harness;
 mod api;
 mod auth;
 mod client_replay;
+mod container;
 mod internal_model;
 mod jobs;
 mod mission_completion;
