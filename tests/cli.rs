@@ -76,8 +76,16 @@ fn simulate_writes_csv_json_and_geojson() {
             .iter()
             .any(|f| f.property("track").and_then(|v| v.as_str()) == Some("current-corrected"))
     );
+    let surfacings: geojson::GeoJson = std::fs::read_to_string(out_dir.join("surfacings.geojson"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let geojson::GeoJson::FeatureCollection(surfacings) = surfacings else {
+        panic!("not a feature collection")
+    };
     assert!(
-        fc.features
+        surfacings
+            .features
             .iter()
             .filter(|f| f.property("kind").and_then(|v| v.as_str()) == Some("surfacing"))
             .count()

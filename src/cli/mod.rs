@@ -4,6 +4,7 @@ pub mod alloc;
 mod bench;
 mod client;
 mod fetch;
+mod provenance;
 mod service;
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -260,7 +261,8 @@ impl MsnArgs {
 struct RunOptions {
     #[command(flatten)]
     env: EnvOptions,
-    /// Directory for steps.csv, result.json and track.geojson.
+    /// Directory for steps.csv, result.json and the GeoJSON layers (track, track-points,
+    /// surfacings, waypoints, validation-areas).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Override the plan's time step: `adaptive` or a fixed step in seconds, e.g. `20`.
@@ -269,6 +271,13 @@ struct RunOptions {
     /// Print the metrics as JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Continue the run whose `result.json` this is, from the state it ended in (after
+    /// `--pause-after-dives`, or with a longer plan after its maximum duration).
+    #[arg(long, value_name = "RESULT_JSON")]
+    resume: Option<PathBuf>,
+    /// Stop after this many dives of this run, to `--resume` it later.
+    #[arg(long, value_name = "N")]
+    pause_after_dives: Option<u32>,
 }
 
 pub fn main() -> ExitCode {
@@ -297,13 +306,16 @@ fn run(cli: Cli) -> Result<()> {
                 "built-in plan examples/nice-calvi.toml",
                 &run,
                 &[],
+                &[],
             )
         }
         Command::Simulate { plan, msn, run } => {
             let origin = plan.display().to_string();
             let vehicle = load_vehicle(run.env.vehicle.as_deref())?;
             let (read, notes) = read_plan_with(&plan, &msn, &vehicle)?;
-            simulate(read, &origin, &run, &notes)
+            let mut files = vec![("plan", vec![plan.clone()])];
+            files.extend(msn.payload_cfg.clone().map(|p| ("payload_cfg", vec![p])));
+            simulate(read, &origin, &run, &notes, &files)
         }
         Command::Compare { plans, env, json } => compare(&plans, &env, json),
         Command::Flight {
@@ -800,12 +812,14 @@ fn check_waypoints(
 }
 
 /// Simulates a plan and prints (or writes) the results; `plan_notes` are what reading the plan
-/// file had to say (a `.msn`'s settings not applied), printed with the summary.
+/// file had to say (a `.msn`'s settings not applied), printed with the summary; `files` are the
+/// files read before (the plan, a payload configuration), recorded with the run.
 fn simulate(
     mut plan: MissionPlan,
     origin: &str,
     opts: &RunOptions,
     plan_notes: &[String],
+    files: &[(&str, Vec<PathBuf>)],
 ) -> Result<()> {
     if let Some(step) = &opts.step {
         plan.time_step = parse_step(step)?;
@@ -814,35 +828,46 @@ fn simulate(
     let resolved = plan.validate(&vehicle, origin)?;
     let env = load_environment(&opts.env, &plan)?;
     check_waypoints(&resolved, env.bathymetry.as_ref(), origin)?;
+    let provenance = run_provenance(opts, files)?;
+    let mut plan_notes = plan_notes.to_vec();
+    let start = match &opts.resume {
+        None => MissionState::at_launch(&resolved),
+        Some(path) => {
+            let (state, note) = resumed_state(path, &resolved, &provenance)?;
+            plan_notes.extend(note);
+            state
+        }
+    };
     let mut steps: Vec<StepRecord> = Vec::new();
     let started = Instant::now();
     let result = if opts.out.is_some() {
-        run_mission(
+        glidepath::mission::run_mission_cycles(
             &resolved,
             &vehicle,
             env.environment(),
-            MissionState::at_launch(&resolved),
+            start,
             &mut steps,
+            opts.pause_after_dives,
         )
     } else {
-        run_mission(
+        glidepath::mission::run_mission_cycles(
             &resolved,
             &vehicle,
             env.environment(),
-            MissionState::at_launch(&resolved),
+            start,
             &mut glidepath::dive::NoSteps,
+            opts.pause_after_dives,
         )
     };
     let compute_ms = started.elapsed().as_secs_f64() * 1e3;
     if opts.json {
         // Standard output is the JSON document alone.
-        for note in plan_notes {
+        for note in &plan_notes {
             eprintln!("note: {note}");
         }
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report::result_json(&result, Some(compute_ms)))?
-        );
+        let mut out = report::result_json(&result, Some(compute_ms));
+        out["provenance"] = serde_json::to_value(&provenance)?;
+        println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!(
             "  vehicle      {} ({})",
@@ -857,7 +882,7 @@ fn simulate(
         println!("  currents     {}", env.currents.describe());
         println!("  bathymetry   {}", env.bathymetry.describe());
         println!("  density      {}", env.density.describe());
-        for note in plan_notes {
+        for note in &plan_notes {
             println!("  plan note    {note}");
         }
         for note in &env.notes {
@@ -885,10 +910,10 @@ fn simulate(
         }
     }
     if let Some(dir) = &opts.out {
-        write_outputs(dir, &resolved, &result, &steps, compute_ms)?;
+        write_outputs(dir, &resolved, &result, &steps, compute_ms, &provenance)?;
         if !opts.json {
             println!(
-                "\n  wrote {}, result.json, track.geojson",
+                "\n  wrote {}, result.json and GeoJSON layers (track, track-points, surfacings, waypoints, validation-areas)",
                 dir.join("steps.csv").display()
             );
         }
@@ -902,6 +927,7 @@ fn write_outputs(
     result: &MissionResult,
     steps: &[StepRecord],
     compute_ms: f64,
+    provenance: &provenance::Provenance,
 ) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output directory {}", dir.display()))?;
@@ -916,16 +942,15 @@ fn write_outputs(
     let mut csv = Vec::new();
     report::steps_csv(plan, steps, &mut csv)?;
     write("steps.csv", csv)?;
-    write(
-        "result.json",
-        serde_json::to_vec_pretty(&report::result_json(result, Some(compute_ms)))?,
-    )?;
-    write(
-        "track.geojson",
-        report::mission_geojson(plan, result, steps)
-            .to_string()
-            .into_bytes(),
-    )?;
+    let mut result_json = report::result_json(result, Some(compute_ms));
+    result_json["provenance"] = serde_json::to_value(provenance)?;
+    write("result.json", serde_json::to_vec_pretty(&result_json)?)?;
+    for layer in report::mission_layers(plan, result, steps) {
+        write(
+            &format!("{}.geojson", layer.name),
+            layer.features.to_string().into_bytes(),
+        )?;
+    }
     Ok(())
 }
 
@@ -1098,6 +1123,86 @@ fn flight(
         );
     }
     Ok(())
+}
+
+/// Every file the run reads, hashed: those read before (`files`), the vehicle, and the data.
+fn run_provenance(
+    opts: &RunOptions,
+    files: &[(&str, Vec<PathBuf>)],
+) -> Result<provenance::Provenance> {
+    use provenance::data_files;
+    let mut data: Vec<(&str, Vec<PathBuf>)> = files
+        .iter()
+        .filter(|(role, _)| *role != "plan")
+        .cloned()
+        .collect();
+    let e = &opts.env;
+    data.push((
+        "currents",
+        data_files(
+            &e.currents,
+            &["ligurian", "ligurian-analytic", "none", "uniform:"],
+        ),
+    ));
+    data.push((
+        "bathymetry",
+        data_files(&e.bathymetry, &["ligurian", "none", "flat:"]),
+    ));
+    data.push(("density", data_files(&e.density, &["standard"])));
+    if let Some(p) = &opts.resume {
+        data.push(("resumed_from", vec![p.clone()]));
+    }
+    let plan = files
+        .iter()
+        .find(|(role, _)| *role == "plan")
+        .and_then(|(_, p)| p.first());
+    provenance::Provenance::new(plan.map(PathBuf::as_path), e.vehicle.as_deref(), &data)
+}
+
+/// The state a `result.json` ended in, to continue from; and a note when this run's plan is not
+/// the file that run read.
+fn resumed_state(
+    path: &Path,
+    plan: &ResolvedPlan,
+    provenance: &provenance::Provenance,
+) -> Result<(MissionState, Option<String>)> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("--resume: cannot read {}", path.display()))?;
+    let saved: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("--resume: {} is not JSON", path.display()))?;
+    let state: MissionState = serde_json::from_value(saved["final_state"].clone())
+        .with_context(|| {
+            format!(
+                "--resume: {} holds no mission state (`final_state`): is it a result.json of glidepath simulate?",
+                path.display()
+            )
+        })?;
+    if state.segment >= plan.segments.len() {
+        bail!(
+            "--resume: the run in {} flew the whole plan ({} segments): nothing is left to fly",
+            path.display(),
+            plan.segments.len()
+        );
+    }
+    let before: Option<provenance::Provenance> =
+        serde_json::from_value(saved["provenance"].clone()).ok();
+    let note = match (
+        before.as_ref().and_then(|p| p.plan_sha256()),
+        provenance.plan_sha256(),
+    ) {
+        (Some(a), Some(b)) if a == b => None,
+        (Some(a), Some(b)) => Some(format!(
+            "resumed with another plan file than the run in {} read (sha256 {} then, {} now)",
+            path.display(),
+            &a[..12],
+            &b[..12]
+        )),
+        _ => Some(format!(
+            "resumed from {}, whose plan file is not recorded or not a file",
+            path.display()
+        )),
+    };
+    Ok((state, note))
 }
 
 /// A vertical speed beyond the buoyancy engine, with the speed the full engine gives at that

@@ -6,6 +6,9 @@ use crate::geo::LocalFrame;
 use crate::mission::{MissionMetrics, MissionResult, ResolvedPlan};
 use crate::vehicle::Phase;
 use chrono::{DateTime, SecondsFormat, Utc};
+
+mod layers;
+pub use layers::{GeoJsonLayer, mission_layers};
 use serde_json::json;
 
 /// RFC 3339 for Unix seconds.
@@ -284,67 +287,4 @@ pub fn result_json(result: &MissionResult, compute_time_ms: Option<f64>) -> serd
         "surfacings": result.surfacings,
         "final_state": result.final_state,
     })
-}
-
-/// The real track, the dead-reckoned track per dive, the surfacings and the waypoints.
-pub fn mission_geojson(
-    plan: &ResolvedPlan,
-    result: &MissionResult,
-    steps: &[StepRecord],
-) -> geojson::FeatureCollection {
-    use geojson::{Feature, Geometry, Value};
-    let props = |v: serde_json::Value| v.as_object().cloned();
-    let mut features = Vec::new();
-    let mut track: Vec<Vec<f64>> = vec![vec![plan.start.lon_deg, plan.start.lat_deg]];
-    track.extend(
-        steps
-            .iter()
-            .map(|s| vec![s.position.lon_deg, s.position.lat_deg]),
-    );
-    features.push(Feature {
-        geometry: Some(Geometry::new(Value::LineString(track))),
-        properties: props(json!({"kind": "track", "track": "current-corrected"})),
-        ..Default::default()
-    });
-    let mut dead_reckoned: Vec<Vec<Vec<f64>>> = Vec::new();
-    let mut last_dive = u32::MAX;
-    for s in steps {
-        if s.dive != last_dive {
-            dead_reckoned.push(Vec::new());
-            last_dive = s.dive;
-        }
-        if let Some(line) = dead_reckoned.last_mut() {
-            line.push(vec![s.dead_reckoned.lon_deg, s.dead_reckoned.lat_deg]);
-        }
-    }
-    dead_reckoned.retain(|l| l.len() >= 2);
-    features.push(Feature {
-        geometry: Some(Geometry::new(Value::MultiLineString(dead_reckoned))),
-        properties: props(json!({"kind": "track", "track": "dead-reckoned", "note": "reset to the GPS fix at each surfacing"})),
-        ..Default::default()
-    });
-    for s in &result.surfacings {
-        features.push(Feature {
-            geometry: Some(Geometry::new(Value::Point(vec![s.position.lon_deg, s.position.lat_deg]))),
-            properties: props(json!({
-                "kind": "surfacing", "dive": s.dive, "time": rfc3339(s.time_s),
-                "energy_left_percent": s.energy_left_percent,
-                "current_east_mps": s.current_estimate.east_mps, "current_north_mps": s.current_estimate.north_mps,
-                "commanded_heading_deg": s.commanded_heading_deg,
-            })),
-            ..Default::default()
-        });
-    }
-    for (i, (p, r)) in plan.waypoints.iter().enumerate() {
-        features.push(Feature {
-            geometry: Some(Geometry::new(Value::Point(vec![p.lon_deg, p.lat_deg]))),
-            properties: props(json!({"kind": "waypoint", "name": plan.waypoint_names[i], "validation_distance_m": r})),
-            ..Default::default()
-        });
-    }
-    geojson::FeatureCollection {
-        bbox: None,
-        features,
-        foreign_members: None,
-    }
 }
