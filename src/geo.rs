@@ -122,7 +122,8 @@ pub enum PositionUpdate {
     /// [`step_ned`]: the ellipsoid's local radii of curvature (fast; sub-millimetre per step).
     #[default]
     LocalRadii,
-    /// [`offset_ned`]: a full geodesic direct solution per step (about 7 × slower).
+    /// [`offset_ned`]: a full geodesic direct solution per step (a whole
+    /// mission runs about 2.5 × slower: `glidepath bench`, sea041-adaptive-linear-geodesic-steps).
     Geodesic,
 }
 

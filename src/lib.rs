@@ -10,7 +10,11 @@
 //! - [`report`]: CSV, JSON and GeoJSON outputs and the text tables.
 //! - [`geo`]: WGS84 geodesy.
 //!
-//! Everything below [`report`] is pure: no files, no clock, randomness only from the plan's seed.
+//! The simulation core is pure and deterministic: no files, no clock, randomness only from the
+//! plan's seed. It is [`geo`], [`stats`], [`time`], [`vehicle`], [`dive`], [`mission`],
+//! [`supervision`], [`scenarios`], [`report`] (which formats; callers write) and [`env`] except
+//! `env::netcdf` and the downloader. Those read files and the network, as do [`io`], [`store`]
+//! (the database) and [`service`] (HTTP, clocks); the `glidepath` binary is the CLI over all.
 
 pub mod dive;
 pub mod env;
@@ -23,4 +27,5 @@ pub mod service;
 pub mod stats;
 pub mod store;
 pub mod supervision;
+pub mod time;
 pub mod vehicle;

@@ -209,9 +209,7 @@ impl TruthOptions {
 
 fn surfacing_body(s: &SurfacingRecord, dead_reckoning: bool) -> Value {
     let mut body = json!({
-        "time": chrono::DateTime::from_timestamp_millis((s.time_s * 1000.0).round() as i64)
-            .map(|t| t.to_rfc3339_opts(chrono::SecondsFormat::Millis, true))
-            .unwrap_or_default(),
+        "time": glidepath::time::rfc3339_millis(s.time_s),
         "lat_deg": s.position.lat_deg,
         "lon_deg": s.position.lon_deg,
         "dive": s.dive,

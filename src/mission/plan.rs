@@ -668,10 +668,6 @@ impl MissionPlan {
         }
     }
 
-    pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).expect("a plan always serialises to TOML")
-    }
-
     /// The segments the plan flies: its own `segments`, or, when it gives none, the ones it
     /// implies: from `start` (when given, else from the first waypoint) through every waypoint
     /// in order, with its only navigation and payload profiles. Errors name `segments` (or
@@ -1489,7 +1485,12 @@ mod tests {
             plan.segments_to_fly("cut.toml").unwrap(),
             vec![segment(WaypointRef::Index(0), WaypointRef::Index(1))]
         );
-        let again = MissionPlan::parse(&plan.to_toml(), PlanFormat::Toml, "again.toml").unwrap();
+        let again = MissionPlan::parse(
+            &toml::to_string_pretty(&plan).unwrap(),
+            PlanFormat::Toml,
+            "again.toml",
+        )
+        .unwrap();
         assert_eq!(again, plan);
     }
 
@@ -1979,7 +1980,12 @@ mod tests {
         assert!(
             matches!(&sensors[3], SensorUse::Zones { always_on: true, zones, .. } if zones.is_empty())
         );
-        let again = MissionPlan::parse(&plan.to_toml(), PlanFormat::Toml, "again.toml").unwrap();
+        let again = MissionPlan::parse(
+            &toml::to_string_pretty(&plan).unwrap(),
+            PlanFormat::Toml,
+            "again.toml",
+        )
+        .unwrap();
         assert_eq!(again, plan);
         let json = serde_json::to_string(&plan).unwrap();
         assert_eq!(

@@ -5,18 +5,12 @@ use crate::dive::StepRecord;
 use crate::geo::LocalFrame;
 use crate::mission::{MissionMetrics, MissionResult, ResolvedPlan};
 use crate::vehicle::Phase;
-use chrono::{DateTime, SecondsFormat, Utc};
 
 mod layers;
 pub use layers::{GeoJsonLayer, mission_layers};
 use serde_json::json;
 
-/// RFC 3339 for Unix seconds.
-pub fn rfc3339(time_s: f64) -> String {
-    DateTime::<Utc>::from_timestamp_millis((time_s * 1000.0).round() as i64)
-        .map(|t| t.to_rfc3339_opts(SecondsFormat::Secs, true))
-        .unwrap_or_else(|| format!("{time_s} s"))
-}
+pub use crate::time::rfc3339;
 
 /// "12 d 10 h 46 min".
 pub fn duration_text(seconds: f64) -> String {

@@ -126,17 +126,6 @@ pub struct NavigationPower {
     pub communication_w: f64,
 }
 
-impl NavigationPower {
-    pub fn total_w(&self) -> f64 {
-        self.hotel_w
-            + self.buoyancy_w
-            + self.moving_mass_w
-            + self.roll_w
-            + self.altimeter_w
-            + self.communication_w
-    }
-}
-
 /// What the vehicle is doing during a step, for its power model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Activity {

@@ -328,11 +328,7 @@ pub struct CurrentsReport {
     pub notes: Vec<String>,
 }
 
-fn rfc3339(t: f64) -> String {
-    chrono::DateTime::from_timestamp_millis((t * 1000.0).round() as i64)
-        .map(|d| d.to_rfc3339_opts(chrono::SecondsFormat::Secs, true))
-        .unwrap_or_else(|| format!("{t} s"))
-}
+use crate::time::rfc3339;
 
 /// One component's series: files in time order with their grids.
 struct Series {

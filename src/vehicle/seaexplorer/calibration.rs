@@ -28,6 +28,7 @@
 
 use super::formats::{CtdSample, NavRecord};
 use crate::stats::median;
+use crate::vehicle::Phase;
 use crate::vehicle::flight::{FlightModel, GlideDirection, SteadyGlideModel, VerticalTarget};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -837,10 +838,13 @@ pub fn fix_to_fix_speeds(cycles: &[(&str, u32, &[NavRecord])]) -> Vec<FixToFix> 
         }
         // The dive starts at the first 110 after the surface phase; its position is the fix
         // the descent holds.
-        let Some(dive_start) = a.iter().position(|r| r.nav_state == 110) else {
+        let Some(dive_start) = a.iter().position(|r| r.phase() == Some(Phase::InflectDown)) else {
             continue;
         };
-        let Some(descent) = a[dive_start..].iter().position(|r| r.nav_state == 100) else {
+        let Some(descent) = a[dive_start..]
+            .iter()
+            .position(|r| r.phase() == Some(Phase::Descent))
+        else {
             continue;
         };
         // The last GPS fix at or before the descent's start.

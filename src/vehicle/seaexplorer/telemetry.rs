@@ -72,7 +72,10 @@ fn usable_position(lat: Option<f64>, lon: Option<f64>) -> Option<GeoPoint> {
 fn heading_reference(records: &[NavRecord]) -> HeadingReference {
     let mut raw = Vec::new();
     let mut corrected = Vec::new();
-    for r in records.iter().filter(|r| matches!(r.nav_state, 100 | 117)) {
+    for r in records
+        .iter()
+        .filter(|r| matches!(r.phase(), Some(Phase::Descent | Phase::Ascent)))
+    {
         let (Some(h), Some(d), Some(decl)) =
             (r.heading_deg, r.desired_heading_deg, r.declination_deg)
         else {
@@ -108,7 +111,7 @@ pub fn flight_samples(records: &[NavRecord], reference: HeadingReference) -> Vec
         .iter()
         .map(|r| FlightSample {
             time_s: r.time_s,
-            phase: Phase::from_code(r.nav_state),
+            phase: r.phase(),
             depth_m: r.depth_m,
             pitch_deg: r.pitch_deg,
             heading_deg: r.heading_deg.map(|h| match reference {
@@ -133,7 +136,9 @@ pub fn navigation_cycle(
     vehicle: &dyn Vehicle,
 ) -> NavigationCycle {
     let reference = heading_reference(records);
-    let first_dive = records.iter().position(|r| r.nav_state == 110);
+    let first_dive = records
+        .iter()
+        .position(|r| r.phase() == Some(Phase::InflectDown));
     let surface = &records[..first_dive.unwrap_or(records.len())];
 
     // The fixes: where the held position changes at the surface.
@@ -170,10 +175,16 @@ pub fn navigation_cycle(
             .collect();
         (v.len() >= 3).then(|| median(&mut v))
     };
-    let voltage_v = volts(&mut surface.iter().filter(|r| r.nav_state == 116))
-        .or_else(|| volts(&mut records.iter().filter(|r| matches!(r.nav_state, 100 | 117))));
+    let voltage_v = volts(&mut surface.iter().filter(|r| r.phase() == Some(Phase::Surface)))
+        .or_else(|| {
+            volts(
+                &mut records
+                    .iter()
+                    .filter(|r| matches!(r.phase(), Some(Phase::Descent | Phase::Ascent))),
+            )
+        });
     let surface_time_s = match (
-        surface.iter().find(|r| r.nav_state == 116),
+        surface.iter().find(|r| r.phase() == Some(Phase::Surface)),
         first_dive.map(|i| &records[i]),
     ) {
         (Some(a), Some(b)) if b.time_s > a.time_s => Some(b.time_s - a.time_s),
@@ -183,7 +194,7 @@ pub fn navigation_cycle(
     let surface_ballast_cc = {
         let mut b: Vec<f64> = surface
             .iter()
-            .filter(|r| r.nav_state == 116)
+            .filter(|r| r.phase() == Some(Phase::Surface))
             .filter_map(|r| r.ballast_pos_cc)
             .filter(|b| b.is_finite())
             .collect();
@@ -204,7 +215,11 @@ pub fn navigation_cycle(
             .rev()
             .filter(|r| r.dead_reckoning == Some(true) && r.time_s <= d.end_s)
             .find_map(|r| usable_position(r.lat_deg, r.lon_deg));
-        d.voltage_v = volts(&mut rows.iter().filter(|r| matches!(r.nav_state, 100 | 117)));
+        d.voltage_v = volts(
+            &mut rows
+                .iter()
+                .filter(|r| matches!(r.phase(), Some(Phase::Descent | Phase::Ascent))),
+        );
         Some(d)
     });
 

@@ -40,6 +40,13 @@ pub struct NavRecord {
     pub altitude_m: Option<f64>,
 }
 
+impl NavRecord {
+    /// The row's phase, when its `NavState` is one the simulator models (105, set-up, is not).
+    pub fn phase(&self) -> Option<crate::vehicle::Phase> {
+        crate::vehicle::Phase::from_code(self.nav_state)
+    }
+}
+
 /// Converts an NMEA `DDMM.mmm` coordinate (negative west/south) to degrees.
 pub fn nmea_to_degrees(value: f64) -> f64 {
     let magnitude = value.abs();
