@@ -20,6 +20,17 @@ pub struct ServiceConfig {
     pub max_telemetry_bytes: usize,
     /// A request still running after this long is answered 503, s.
     pub request_timeout_s: f64,
+    /// A connection that has not sent a request's whole header this long after it began is
+    /// closed (slow-loris), s.
+    pub header_read_timeout_s: f64,
+    /// A connection with no request in flight (a new one that sends nothing, or a kept-alive
+    /// one between requests) is closed after this long, s.
+    pub idle_timeout_s: f64,
+    /// Connections open at once (0: derived from the file-descriptor limit). At the bound the
+    /// longest-idle connection is closed to make room; busy ones are never closed.
+    pub max_connections: usize,
+    /// Backlog of the listening socket (0: the system's, `/proc/sys/net/core/somaxconn`).
+    pub listen_backlog: u32,
     /// How often idle servers look for queued jobs, s.
     pub job_poll_interval_s: f64,
     /// Replan every active mission this often (0: only when a new dataset arrives), s.
@@ -62,6 +73,10 @@ impl Default for ServiceConfig {
             max_body_bytes: 1 << 20,
             max_telemetry_bytes: 32 << 20,
             request_timeout_s: 30.0,
+            header_read_timeout_s: 10.0,
+            idle_timeout_s: 60.0,
+            max_connections: 0,
+            listen_backlog: 0,
             job_poll_interval_s: 1.0,
             replan_interval_s: 6.0 * 3600.0,
             job_timeout_s: 600.0,
@@ -83,12 +98,16 @@ impl Default for ServiceConfig {
 }
 
 /// The settings, as `GLIDEPATH_<KEY>` reads them.
-const KEYS: [&str; 21] = [
+const KEYS: [&str; 25] = [
     "listen",
     "database_url",
     "max_body_bytes",
     "max_telemetry_bytes",
     "request_timeout_s",
+    "header_read_timeout_s",
+    "idle_timeout_s",
+    "max_connections",
+    "listen_backlog",
     "job_poll_interval_s",
     "replan_interval_s",
     "job_timeout_s",
@@ -147,6 +166,8 @@ impl ServiceConfig {
             }
         };
         positive("request_timeout_s", self.request_timeout_s)?;
+        positive("header_read_timeout_s", self.header_read_timeout_s)?;
+        positive("idle_timeout_s", self.idle_timeout_s)?;
         positive("job_poll_interval_s", self.job_poll_interval_s)?;
         positive("job_timeout_s", self.job_timeout_s)?;
         positive("max_ground_speed_mps", self.max_ground_speed_mps)?;

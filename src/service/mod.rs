@@ -10,11 +10,13 @@
 //! - [`auth`]: bearer tokens and roles; [`problem`]: errors as problem+json.
 //! - [`api`]: the `/v1` handlers; [`engine`]: forecasts from the store's state and the datasets.
 //! - [`worker`]: queued jobs (replanning, simulations, downloads) and the periodic replan.
+//! - [`connections`]: accepting connections (timeouts, the connection bound, the backlog).
 //! - [`metrics`]: Prometheus; [`openapi`]: the OpenAPI document served at `/openapi.yaml`.
 
 pub mod api;
 pub mod auth;
 pub mod config;
+pub mod connections;
 pub mod engine;
 pub mod extract;
 pub mod metrics;
@@ -35,7 +37,6 @@ use axum::routing::get;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use tokio::net::TcpListener;
 use tokio::sync::watch;
 use tower_http::trace::TraceLayer;
 
@@ -138,7 +139,9 @@ pub async fn start(
             }
         }
     }
-    let listener = TcpListener::bind(&config.listen)
+    let open_file_limit = connections::raise_open_file_limit();
+    let limits = connections::ConnectionLimits::from_config(&config, open_file_limit);
+    let listener = connections::bind(&config.listen, config.listen_backlog)
         .await
         .map_err(|e| StartError::Listen {
             addr: config.listen.clone(),
@@ -158,18 +161,18 @@ pub async fn start(
     };
     let (shutdown, mut stop) = watch::channel(false);
     let app = router(state.clone());
-    let mut stop_http = stop.clone();
-    let http = tokio::spawn(async move {
-        axum::serve(listener, app)
-            .with_graceful_shutdown(async move {
-                let _ = stop_http.wait_for(|s| *s).await;
-            })
-            .await
-    });
+    let http = tokio::spawn(connections::serve(listener, app, limits, stop.clone()));
     let worker = tokio::spawn(async move {
         worker::run(state, &mut stop).await;
     });
-    tracing::info!(%addr, server = %server_id, backend = ?store.backend(), "glidepath serving");
+    tracing::info!(
+        %addr,
+        server = %server_id,
+        backend = ?store.backend(),
+        max_connections = limits.max_connections,
+        open_file_limit,
+        "glidepath serving"
+    );
     Ok(Server {
         addr,
         new_admin_token,
