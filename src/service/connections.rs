@@ -56,7 +56,7 @@ pub fn raise_open_file_limit() -> u64 {
                 limit = raised;
             }
         }
-        limit.rlim_cur as u64
+        limit.rlim_cur
     }
 }
 
