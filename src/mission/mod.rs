@@ -180,6 +180,11 @@ pub enum StopReason {
     Paused {
         after_dives: u32,
     },
+    /// The run took the plan's step budget ([`ResolvedPlan::step_budget`]): it costs more than
+    /// the caller allows (checked between cycles, so a run may overshoot by one cycle's steps).
+    StepBudgetSpent {
+        steps: u64,
+    },
 }
 
 impl std::fmt::Display for StopReason {
@@ -196,6 +201,9 @@ impl std::fmt::Display for StopReason {
             }
             StopReason::Grounded { detail } => write!(f, "grounded: {detail}"),
             StopReason::Paused { after_dives } => write!(f, "paused after dive {after_dives}"),
+            StopReason::StepBudgetSpent { steps } => {
+                write!(f, "step budget spent ({steps} steps)")
+            }
         }
     }
 }
@@ -336,6 +344,7 @@ pub fn run_mission_cycles(
     max_cycles: Option<u32>,
 ) -> MissionResult {
     let mut cycles_left = max_cycles;
+    let steps_at_start = state.steps;
     let capacity_j = plan.battery_energy_j;
     let critical_used_j = capacity_j * (1.0 - plan.limits.critical_battery_percent / 100.0);
     let end_limit_s = plan.start_time_s + plan.limits.max_duration_days * 86_400.0;
@@ -369,6 +378,14 @@ pub fn run_mission_cycles(
         if cycles_left == Some(0) {
             break StopReason::Paused {
                 after_dives: state.dives,
+            };
+        }
+        if plan
+            .step_budget
+            .is_some_and(|budget| state.steps - steps_at_start >= budget)
+        {
+            break StopReason::StepBudgetSpent {
+                steps: state.steps - steps_at_start,
             };
         }
         let (distance_m, bearing_deg) = distance_and_bearing(state.glider.position, target);
@@ -605,6 +622,37 @@ mod tests {
             )
             .is_none()
         );
+    }
+
+    #[test]
+    fn a_run_stops_when_its_step_budget_is_spent() {
+        use crate::env::analytic::{DeepOcean, UniformCurrent};
+        let vehicle = crate::vehicle::seaexplorer::SeaExplorer::default_config();
+        let plan = crate::scenarios::nice_calvi()
+            .validate(&vehicle, "test")
+            .unwrap();
+        let still = UniformCurrent(Current::ZERO);
+        let run = |plan: &ResolvedPlan| {
+            run_mission(
+                plan,
+                &vehicle,
+                Environment::new(&still, &DeepOcean),
+                MissionState::at_launch(plan),
+                &mut crate::dive::NoSteps,
+            )
+        };
+        let whole = run(&plan);
+        assert_eq!(whole.metrics.stop_reason, StopReason::PlanComplete);
+        let budget = whole.metrics.steps / 4;
+        let cut = run(&plan.with_step_budget(budget));
+        match cut.metrics.stop_reason {
+            StopReason::StepBudgetSpent { steps } => {
+                assert!(steps >= budget && steps < whole.metrics.steps, "{steps}")
+            }
+            other => panic!("expected the step budget to stop the run, got {other:?}"),
+        }
+        // A budget the run fits in changes nothing.
+        assert_eq!(run(&plan.with_step_budget(whole.metrics.steps)), whole);
     }
 
     #[test]

@@ -594,6 +594,17 @@ impl Default for Limits {
     }
 }
 
+/// The smallest fixed step, s. The glider itself samples every 20 s; the finest step any test
+/// or example flies is 1 s (turns at speed over the turning radius). A 0.1 s step over a long
+/// plan cost 13.7 s of CPU per forecast for no better track.
+pub const MIN_FIXED_STEP_S: f64 = 1.0;
+/// The longest plan with a fixed step, days: a year, three times the longest example (120-day
+/// default limit), and at a 1 s step still a bounded run.
+pub const MAX_FIXED_STEP_DURATION_DAYS: f64 = 365.0;
+/// The longest plan with adaptive steps, days (steps grow to the plan's `max_step_s` where the
+/// water does not change, so a long plan stays cheap).
+pub const MAX_ADAPTIVE_DURATION_DAYS: f64 = 3650.0;
+
 /// A plan that could not be read or does not make sense.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{origin}: {field}: {message}")]
@@ -754,6 +765,49 @@ impl MissionPlan {
         }
     }
 
+    /// Refuses plans that would cost far more to simulate than any mission needs (the cost of a
+    /// run grows as its duration over its step): a fixed step no smaller than
+    /// [`MIN_FIXED_STEP_S`], and no longer than [`MAX_FIXED_STEP_DURATION_DAYS`] with one
+    /// ([`MAX_ADAPTIVE_DURATION_DAYS`] with adaptive steps, which grow where nothing changes).
+    /// Returns the field at fault and why.
+    fn check_cost_limits(&self) -> Result<(), (String, String)> {
+        let days = self.limits.max_duration_days;
+        match self.time_step {
+            TimeStep::Fixed { step_s } => {
+                if step_s < MIN_FIXED_STEP_S {
+                    return Err((
+                        "time_step.step_s".into(),
+                        format!(
+                            "a fixed step must be at least {MIN_FIXED_STEP_S} s (finer steps cost \
+                             CPU without changing the track: use mode = \"adaptive\"), got {step_s}"
+                        ),
+                    ));
+                }
+                if days > MAX_FIXED_STEP_DURATION_DAYS {
+                    return Err((
+                        "limits.max_duration_days".into(),
+                        format!(
+                            "with a fixed step a plan lasts at most \
+                             {MAX_FIXED_STEP_DURATION_DAYS} days ({MAX_ADAPTIVE_DURATION_DAYS} \
+                             with mode = \"adaptive\"), got {days}"
+                        ),
+                    ));
+                }
+            }
+            TimeStep::Adaptive { .. } => {
+                if days > MAX_ADAPTIVE_DURATION_DAYS {
+                    return Err((
+                        "limits.max_duration_days".into(),
+                        format!(
+                            "a plan lasts at most {MAX_ADAPTIVE_DURATION_DAYS} days, got {days}"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Checks the plan against a vehicle and returns what the simulation runs on.
     pub fn validate(&self, vehicle: &dyn Vehicle, origin: &str) -> Result<ResolvedPlan, PlanError> {
         let err = |field: String, message: String| PlanError {
@@ -854,6 +908,8 @@ impl MissionPlan {
                 format!("must be in (0, 3650], got {}", l.max_duration_days),
             ));
         }
+        self.check_cost_limits()
+            .map_err(|(field, message)| err(field, message))?;
         if !(l.critical_battery_percent.is_finite()
             && (0.0..100.0).contains(&l.critical_battery_percent))
         {
@@ -1049,6 +1105,7 @@ impl MissionPlan {
             position_update: self.position_update,
             compensation: self.current_compensation,
             limits: self.limits,
+            step_budget: None,
         })
     }
 }
@@ -1354,9 +1411,20 @@ pub struct ResolvedPlan {
     pub position_update: PositionUpdate,
     pub compensation: CurrentCompensation,
     pub limits: Limits,
+    /// Steps one run may take before it stops with [`crate::mission::StopReason::StepBudgetSpent`]
+    /// (`None`: no bound). Not part of the plan: what a caller (the service) can afford.
+    pub step_budget: Option<u64>,
 }
 
 impl ResolvedPlan {
+    /// The same plan, its runs stopped after `steps` steps.
+    pub fn with_step_budget(&self, steps: u64) -> ResolvedPlan {
+        ResolvedPlan {
+            step_budget: Some(steps),
+            ..self.clone()
+        }
+    }
+
     /// The same plan flown by a glider with other buoyancy terms (a trim learned at sea).
     pub fn with_buoyancy(
         &self,

@@ -45,8 +45,11 @@ pub struct ServiceConfig {
     pub log_format: String,
     /// Log filter (`info`, `glidepath=debug,tower_http=info`, …); `RUST_LOG` overrides it.
     pub log_level: String,
-    /// Worker threads for forecasts (0: one per core).
+    /// Worker threads for forecasts (0: one per core). Forecasts no glider waits for (all but
+    /// surfacings) use one fewer, so that a surfacing always finds a thread.
     pub forecast_threads: usize,
+    /// Steps one forecast or simulation may take; a plan that needs more is refused (422).
+    pub max_forecast_steps: u64,
     /// Run queued jobs and the periodic replan on this server (`false`: an API-only server).
     pub run_jobs: bool,
     /// Spread of the consumption factor before any battery reading (the factor starts at 1).
@@ -85,6 +88,7 @@ impl Default for ServiceConfig {
             log_format: "text".into(),
             log_level: "info".into(),
             forecast_threads: 0,
+            max_forecast_steps: 5_000_000,
             run_jobs: true,
             consumption_factor_sigma: 0.25,
             initial_charge_sigma_percent: 5.0,
@@ -98,7 +102,7 @@ impl Default for ServiceConfig {
 }
 
 /// The settings, as `GLIDEPATH_<KEY>` reads them.
-const KEYS: [&str; 25] = [
+const KEYS: [&str; 26] = [
     "listen",
     "database_url",
     "max_body_bytes",
@@ -116,6 +120,7 @@ const KEYS: [&str; 25] = [
     "log_format",
     "log_level",
     "forecast_threads",
+    "max_forecast_steps",
     "run_jobs",
     "consumption_factor_sigma",
     "initial_charge_sigma_percent",
@@ -197,6 +202,12 @@ impl ServiceConfig {
             return Err(ConfigError(format!(
                 "`max_body_bytes` must be at least 1024, got {}",
                 self.max_body_bytes
+            )));
+        }
+        if self.max_forecast_steps < 1000 {
+            return Err(ConfigError(format!(
+                "`max_forecast_steps` must be at least 1000, got {}",
+                self.max_forecast_steps
             )));
         }
         if !matches!(self.log_format.as_str(), "text" | "json") {

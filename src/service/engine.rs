@@ -2,8 +2,12 @@
 //! that covers the glider, the internal model ([`crate::supervision`]) and the stored answer.
 //!
 //! Datasets are loaded once per server and kept (a cache, rebuilt from the files after a
-//! restart). Forecasts run on the blocking pool, at most one per core at a time, so that a burst
-//! of surfacings queues instead of thrashing.
+//! restart). Forecasts run on the blocking pool, at most `forecast_threads` at a time, so that a
+//! burst of surfacings queues instead of thrashing. A surfacing's forecast (a glider waits at the
+//! surface for its heading) may take any free slot; every other forecast (starts, replans,
+//! amendments, telemetry, simulations) leaves one slot to them, so that expensive starts cannot
+//! hold every slot while a glider waits. Each forecast is also bounded in steps
+//! (`max_forecast_steps`): a plan that needs more is refused (422), not run for minutes.
 
 use super::AppState;
 use super::problem::{ApiResult, Problem};
@@ -31,7 +35,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
-use tokio::sync::Semaphore;
+use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 use utoipa::ToSchema;
 
 /// A current vector with its speed and direction, for people.
@@ -216,7 +220,10 @@ fn environment<'a>(
 /// Per-server caches and the forecast limiter.
 pub struct Engine {
     datasets: Mutex<HashMap<String, Arc<Loaded>>>,
-    slots: Semaphore,
+    /// Forecasts running at once.
+    slots: Arc<Semaphore>,
+    /// Of those, forecasts no glider waits for (one fewer, at least one).
+    background_slots: Arc<Semaphore>,
     /// One lock per mission, so that this server works on one surfacing of a mission at a time
     /// (the database's revision check keeps servers from overwriting each other).
     locks: Mutex<HashMap<String, Arc<tokio::sync::Mutex<()>>>>,
@@ -231,9 +238,33 @@ impl Engine {
         };
         Self {
             datasets: Mutex::new(HashMap::new()),
-            slots: Semaphore::new(n),
+            slots: Arc::new(Semaphore::new(n)),
+            background_slots: Arc::new(Semaphore::new(n.saturating_sub(1).max(1))),
             locks: Mutex::new(HashMap::new()),
         }
+    }
+
+    /// A slot to run a forecast in; `glider_waits` for a surfacing's. Held by the blocking task
+    /// itself, so that a request given up on (timed out) keeps its slot until the computation
+    /// really ends.
+    async fn forecast_slot(&self, glider_waits: bool) -> ApiResult<ForecastSlot> {
+        let closed = |_| Problem::unavailable("the server is shutting down");
+        let background = if glider_waits {
+            None
+        } else {
+            Some(
+                self.background_slots
+                    .clone()
+                    .acquire_owned()
+                    .await
+                    .map_err(closed)?,
+            )
+        };
+        let slot = self.slots.clone().acquire_owned().await.map_err(closed)?;
+        Ok(ForecastSlot {
+            _slot: slot,
+            _background: background,
+        })
     }
 
     pub fn mission_lock(&self, mission_id: &str) -> Arc<tokio::sync::Mutex<()>> {
@@ -258,6 +289,27 @@ impl Engine {
             .unwrap_or_else(|e| e.into_inner())
             .insert(id.to_string(), loaded);
     }
+}
+
+/// A forecast's place on the pool, given back when dropped.
+struct ForecastSlot {
+    _slot: OwnedSemaphorePermit,
+    _background: Option<OwnedSemaphorePermit>,
+}
+
+/// The answer to a forecast or simulation that took the server's step budget.
+fn too_costly(steps: u64, budget: u64) -> Problem {
+    Problem::new(
+        axum::http::StatusCode::UNPROCESSABLE_ENTITY,
+        "forecast-too-costly",
+        format!(
+            "the simulation was stopped after {steps} steps (this server's max_forecast_steps is \
+             {budget}): the plan costs more than the server runs per forecast; use adaptive \
+             steps (time_step.mode = \"adaptive\"), a larger fixed step or a shorter \
+             limits.max_duration_days"
+        ),
+    )
+    .with_field("plan.time_step")
 }
 
 /// A mission with everything needed to simulate it.
@@ -445,19 +497,16 @@ impl AppState {
             .ok_or_else(|| Problem::internal("the internal model has no fix"))?;
         let currents = self.dataset("currents", fix.time_s, fix.position).await?;
         let bathymetry = self.dataset("bathymetry", fix.time_s, fix.position).await?;
-        let resolved = ctx.resolved.clone();
+        let budget = self.config.max_forecast_steps;
+        let resolved = Arc::new(ctx.resolved.with_step_budget(budget));
         let vehicle = ctx.vehicle.clone();
         let model_before = model.clone();
-        let permit = self
-            .engine
-            .slots
-            .acquire()
-            .await
-            .map_err(|_| Problem::unavailable("the server is shutting down"))?;
+        let slot = self.engine.forecast_slot(trigger == "surfacing").await?;
         let started = Instant::now();
         let currents_loaded = currents.as_ref().map(|(_, l)| l.clone());
         let bathymetry_loaded = bathymetry.as_ref().map(|(_, l)| l.clone());
         let result = tokio::task::spawn_blocking(move || {
+            let _slot = slot;
             let (field, seabed) =
                 environment(currents_loaded.as_deref(), bathymetry_loaded.as_deref());
             let inputs = ForecastInputs {
@@ -471,7 +520,9 @@ impl AppState {
         .await
         .map_err(|e| Problem::internal(format!("the forecast failed: {e}")))?
         .map_err(|e| Problem::invalid("surfacing", e))?;
-        drop(permit);
+        if let Some(steps) = result.step_budget_spent {
+            return Err(too_costly(steps, budget));
+        }
         if !(result.end.time_s.is_finite()
             && result.end.energy_left_percent.is_finite()
             && result.energy_factor.is_finite())
@@ -578,13 +629,11 @@ impl AppState {
             .await?;
         let c = currents.as_ref().map(|(_, l)| l.clone());
         let b = bathymetry.as_ref().map(|(_, l)| l.clone());
-        let _permit = self
-            .engine
-            .slots
-            .acquire()
-            .await
-            .map_err(|_| Problem::unavailable("the server is shutting down"))?;
+        let budget = self.config.max_forecast_steps;
+        let plan = plan.with_step_budget(budget);
+        let slot = self.engine.forecast_slot(false).await?;
         let result = tokio::task::spawn_blocking(move || {
+            let _slot = slot;
             let (field, seabed) = environment(c.as_deref(), b.as_deref());
             crate::mission::run_mission(
                 &plan,
@@ -596,6 +645,9 @@ impl AppState {
         })
         .await
         .map_err(|e| Problem::internal(format!("the simulation failed: {e}")))?;
+        if let crate::mission::StopReason::StepBudgetSpent { steps } = result.metrics.stop_reason {
+            return Err(too_costly(steps, budget));
+        }
         Ok((
             result,
             currents.map(|(d, _)| d.id),

@@ -186,7 +186,6 @@ pub async fn start(
 /// The whole HTTP surface.
 pub fn router(state: AppState) -> Router {
     let body_limit = state.config.max_body_bytes;
-    let timeout = Duration::from_secs_f64(state.config.request_timeout_s);
     Router::new()
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
@@ -206,11 +205,39 @@ pub fn router(state: AppState) -> Router {
             )
         }))
         .layer(axum::extract::DefaultBodyLimit::max(body_limit))
-        .layer(tower_http::timeout::TimeoutLayer::with_status_code(
-            StatusCode::SERVICE_UNAVAILABLE,
-            timeout,
+        .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            answer_within_the_timeout,
         ))
         .with_state(state)
+}
+
+/// A request still running after `request_timeout_s` is answered 503 problem+json (with
+/// `Retry-After`), not left hanging or answered with an empty body.
+async fn answer_within_the_timeout(
+    State(state): State<AppState>,
+    req: Request,
+    next: Next,
+) -> Response {
+    let limit_s = state.config.request_timeout_s;
+    match tokio::time::timeout(Duration::from_secs_f64(limit_s), next.run(req)).await {
+        Ok(response) => response,
+        Err(_) => {
+            let mut response = problem::Problem::new(
+                StatusCode::SERVICE_UNAVAILABLE,
+                "timeout",
+                format!(
+                    "no answer within this server's request_timeout_s ({limit_s} s): it is busy \
+                     (forecasts wait for one of its forecast_threads); retry later"
+                ),
+            )
+            .into_response();
+            response
+                .headers_mut()
+                .insert(header::RETRY_AFTER, header::HeaderValue::from_static("5"));
+            response
+        }
+    }
 }
 
 /// Counts and times every request under its route template.

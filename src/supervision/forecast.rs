@@ -158,6 +158,9 @@ pub struct Forecast {
     pub next_dive: Option<PredictedDive>,
     pub waypoints: Vec<WaypointForecast>,
     pub end: MissionEnd,
+    /// Steps taken when the run stopped on the plan's step budget (the forecast is cut short:
+    /// the service refuses it).
+    pub step_budget_spent: Option<u64>,
     pub warnings: Vec<Warning>,
     /// Forecast surfacings: (time s, lat, lon, battery %).
     pub track: Vec<[f64; 4]>,
@@ -571,6 +574,10 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
             energy_left_percent: m.energy_left_percent,
             energy_left_wh: m.energy_left_wh,
             distance_over_ground_km: m.distance_over_ground_km,
+        },
+        step_budget_spent: match m.stop_reason {
+            StopReason::StepBudgetSpent { steps } => Some(steps),
+            _ => None,
         },
         warnings,
         track,

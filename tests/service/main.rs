@@ -12,6 +12,7 @@ mod harness;
 mod api;
 mod auth;
 mod connections;
+mod forecast_cost;
 mod internal_model;
 mod jobs;
 mod msn_missions;
