@@ -10,11 +10,13 @@
 //! - [`auth`]: bearer tokens and roles; [`problem`]: errors as problem+json.
 //! - [`api`]: the `/v1` handlers; [`engine`]: forecasts from the store's state and the datasets.
 //! - [`worker`]: queued jobs (replanning, simulations, downloads) and the periodic replan.
+//! - [`connections`]: accepting connections (timeouts, the connection bound, the backlog).
 //! - [`metrics`]: Prometheus; [`openapi`]: the OpenAPI document served at `/openapi.yaml`.
 
 pub mod api;
 pub mod auth;
 pub mod config;
+pub mod connections;
 pub mod engine;
 pub mod extract;
 pub mod metrics;
@@ -35,7 +37,6 @@ use axum::routing::get;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use tokio::net::TcpListener;
 use tokio::sync::watch;
 use tower_http::trace::TraceLayer;
 
@@ -138,7 +139,9 @@ pub async fn start(
             }
         }
     }
-    let listener = TcpListener::bind(&config.listen)
+    let open_file_limit = connections::raise_open_file_limit();
+    let limits = connections::ConnectionLimits::from_config(&config, open_file_limit);
+    let listener = connections::bind(&config.listen, config.listen_backlog)
         .await
         .map_err(|e| StartError::Listen {
             addr: config.listen.clone(),
@@ -158,18 +161,18 @@ pub async fn start(
     };
     let (shutdown, mut stop) = watch::channel(false);
     let app = router(state.clone());
-    let mut stop_http = stop.clone();
-    let http = tokio::spawn(async move {
-        axum::serve(listener, app)
-            .with_graceful_shutdown(async move {
-                let _ = stop_http.wait_for(|s| *s).await;
-            })
-            .await
-    });
+    let http = tokio::spawn(connections::serve(listener, app, limits, stop.clone()));
     let worker = tokio::spawn(async move {
         worker::run(state, &mut stop).await;
     });
-    tracing::info!(%addr, server = %server_id, backend = ?store.backend(), "glidepath serving");
+    tracing::info!(
+        %addr,
+        server = %server_id,
+        backend = ?store.backend(),
+        max_connections = limits.max_connections,
+        open_file_limit,
+        "glidepath serving"
+    );
     Ok(Server {
         addr,
         new_admin_token,
@@ -183,7 +186,6 @@ pub async fn start(
 /// The whole HTTP surface.
 pub fn router(state: AppState) -> Router {
     let body_limit = state.config.max_body_bytes;
-    let timeout = Duration::from_secs_f64(state.config.request_timeout_s);
     Router::new()
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
@@ -203,11 +205,39 @@ pub fn router(state: AppState) -> Router {
             )
         }))
         .layer(axum::extract::DefaultBodyLimit::max(body_limit))
-        .layer(tower_http::timeout::TimeoutLayer::with_status_code(
-            StatusCode::SERVICE_UNAVAILABLE,
-            timeout,
+        .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            answer_within_the_timeout,
         ))
         .with_state(state)
+}
+
+/// A request still running after `request_timeout_s` is answered 503 problem+json (with
+/// `Retry-After`), not left hanging or answered with an empty body.
+async fn answer_within_the_timeout(
+    State(state): State<AppState>,
+    req: Request,
+    next: Next,
+) -> Response {
+    let limit_s = state.config.request_timeout_s;
+    match tokio::time::timeout(Duration::from_secs_f64(limit_s), next.run(req)).await {
+        Ok(response) => response,
+        Err(_) => {
+            let mut response = problem::Problem::new(
+                StatusCode::SERVICE_UNAVAILABLE,
+                "timeout",
+                format!(
+                    "no answer within this server's request_timeout_s ({limit_s} s): it is busy \
+                     (forecasts wait for one of its forecast_threads); retry later"
+                ),
+            )
+            .into_response();
+            response
+                .headers_mut()
+                .insert(header::RETRY_AFTER, header::HeaderValue::from_static("5"));
+            response
+        }
+    }
 }
 
 /// Counts and times every request under its route template.
