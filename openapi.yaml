@@ -2154,12 +2154,23 @@ components:
           type:
           - string
           - 'null'
-          description: A NetCDF file on the server.
+          description: |-
+            A NetCDF file in one of the server's data directories (`data_dir`, `dataset_dirs`):
+            absolute, or relative to a data directory.
+        sha256:
+          type:
+          - string
+          - 'null'
+          description: |-
+            The SHA-256 the downloaded file must have (64 hexadecimal digits); a different file
+            fails the download job.
         url:
           type:
           - string
           - 'null'
-          description: Or an http(s) URL the server downloads.
+          description: |-
+            Or a URL the server downloads (schemes `download_schemes`, https by default; public
+            addresses only unless configured otherwise).
         valid_from:
           type:
           - string

@@ -1,10 +1,9 @@
-//! `glidepath data fetch`: downloads a dataset over HTTP(S) into a cache keyed by URL, resuming
-//! an interrupted download with a Range request, renaming into place only when complete, and
-//! recording a SHA-256 checksum beside the file.
+//! `glidepath data fetch`: downloads a dataset into a cache keyed by URL, through the library's
+//! downloader ([`glidepath::env::fetch`]: resume, checksum, stall timeout) with a progress bar.
 
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
+use glidepath::env::fetch::{DownloadPolicy, download};
 use sha2::{Digest, Sha256};
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 /// The cache directory: `--cache`, `$GLIDEPATH_CACHE`, or `~/.cache/glidepath`.
@@ -43,104 +42,48 @@ pub fn cache_name(url: &str) -> String {
     }
 }
 
-pub fn fetch(url: &str, out: Option<&Path>, cache: Option<&Path>) -> Result<()> {
-    if !(url.starts_with("http://") || url.starts_with("https://")) {
-        bail!("'{url}' is not an http:// or https:// URL");
-    }
-    glidepath::service::install_crypto_provider();
+pub fn fetch(
+    url: &str,
+    out: Option<&Path>,
+    cache: Option<&Path>,
+    sha256: Option<&str>,
+) -> Result<()> {
     let target = match out {
         Some(p) => p.to_path_buf(),
         None => cache_dir(cache).join(cache_name(url)),
     };
-    if let Some(dir) = target.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    let checksum_path = PathBuf::from(format!("{}.sha256", target.display()));
-    if target.exists() && checksum_path.exists() {
-        eprintln!("already downloaded: {}", target.display());
-        println!("{}", target.display());
-        return Ok(());
-    }
-    let partial = PathBuf::from(format!("{}.part", target.display()));
-    let have = std::fs::metadata(&partial).map(|m| m.len()).unwrap_or(0);
-    let client = reqwest::blocking::Client::builder()
-        .user_agent(concat!("glidepath/", env!("CARGO_PKG_VERSION")))
-        .connect_timeout(std::time::Duration::from_secs(30))
-        .build()?;
-    let mut request = client.get(url);
-    if have > 0 {
-        request = request.header(reqwest::header::RANGE, format!("bytes={have}-"));
-    }
-    let mut response = request
-        .send()
-        .with_context(|| format!("cannot reach {url}"))?;
-    let status = response.status();
-    let resumed = status == reqwest::StatusCode::PARTIAL_CONTENT;
-    if !(status.is_success()) {
-        bail!("{url} answered {status}");
-    }
-    let mut file = if resumed {
-        std::fs::OpenOptions::new().append(true).open(&partial)?
-    } else {
-        // The server ignored the range (or there was nothing to resume): start over.
-        std::fs::File::create(&partial)
-            .with_context(|| format!("cannot write {}", partial.display()))?
-    };
-    let already = if resumed { have } else { 0 };
-    let total = response.content_length().map(|n| n + already);
-    let bar = match total {
-        Some(n) => indicatif::ProgressBar::new(n),
-        None => indicatif::ProgressBar::new_spinner(),
-    };
+    let bar = indicatif::ProgressBar::new_spinner();
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{spinner} {bytes}/{total_bytes} {bytes_per_sec} {eta}",
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    bar.set_position(already);
-    let mut buffer = vec![0u8; 1 << 16];
-    let mut received = already;
-    loop {
-        let n = response.read(&mut buffer).with_context(|| {
-            format!("download of {url} interrupted after {received} bytes; run again to resume")
-        })?;
-        if n == 0 {
-            break;
-        }
-        file.write_all(&buffer[..n])?;
-        received += n as u64;
-        bar.set_position(received);
-    }
-    file.sync_all()?;
-    drop(file);
-    bar.finish_and_clear();
-    if let Some(n) = total {
-        if received != n {
-            bail!("download of {url} stopped at {received} of {n} bytes; run again to resume");
-        }
-    }
-    // Checksum the complete file, then move it into place in one step.
-    let mut hasher = Sha256::new();
-    let mut f = std::fs::File::open(&partial)?;
-    std::io::copy(&mut f, &mut hasher)?;
-    let digest: String = hasher
-        .finalize()
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect();
-    std::fs::rename(&partial, &target)
-        .with_context(|| format!("cannot move the download to {}", target.display()))?;
-    let name = target
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    std::fs::write(&checksum_path, format!("{digest}  {name}\n"))?;
-    eprintln!(
-        "downloaded {received} bytes{} to {} (sha256 {digest})",
-        if resumed { " (resumed)" } else { "" },
-        target.display()
+    let result = download(
+        url,
+        &target,
+        &DownloadPolicy::command_line(),
+        sha256,
+        &mut |received, total| {
+            if let Some(n) = total {
+                bar.set_length(n);
+            }
+            bar.set_position(received);
+        },
     );
-    println!("{}", target.display());
+    bar.finish_and_clear();
+    let d = result?;
+    if d.already_there {
+        eprintln!("already downloaded: {}", d.path.display());
+    } else {
+        eprintln!(
+            "downloaded {} bytes{} to {} (sha256 {})",
+            d.received_bytes,
+            if d.resumed { " (resumed)" } else { "" },
+            d.path.display(),
+            d.sha256
+        );
+    }
+    println!("{}", d.path.display());
     Ok(())
 }

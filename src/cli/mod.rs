@@ -162,6 +162,9 @@ enum DataCommand {
         /// Cache directory (default: $GLIDEPATH_CACHE or ~/.cache/glidepath).
         #[arg(long)]
         cache: Option<PathBuf>,
+        /// The SHA-256 the file must have (64 hexadecimal digits); a different file is discarded.
+        #[arg(long)]
+        sha256: Option<String>,
     },
 }
 
@@ -1303,9 +1306,12 @@ fn data(command: DataCommand) -> Result<()> {
             println!("{}", out.display());
             Ok(())
         }
-        DataCommand::Fetch { url, out, cache } => {
-            fetch::fetch(&url, out.as_deref(), cache.as_deref())
-        }
+        DataCommand::Fetch {
+            url,
+            out,
+            cache,
+            sha256,
+        } => fetch::fetch(&url, out.as_deref(), cache.as_deref(), sha256.as_deref()),
     }
 }
 

@@ -6,7 +6,9 @@
 //! (UTC), depths metres positive down, positions WGS84 degrees.
 
 pub mod analytic;
+pub mod data_dirs;
 pub mod density;
+pub mod fetch;
 pub mod grid;
 pub mod netcdf;
 pub mod projection;

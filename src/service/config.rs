@@ -52,6 +52,18 @@ pub struct ServiceConfig {
     pub current_memory_h: f64,
     /// Spread of the glider's trim before its dives are seen, cc.
     pub trim_sigma_cc: f64,
+
+    // Where datasets may come from (issue 9): registered paths and downloads.
+    /// Directories registered dataset paths must lie in, besides `data_dir`.
+    pub dataset_dirs: Vec<PathBuf>,
+    /// URL schemes datasets may be downloaded over.
+    pub download_schemes: Vec<String>,
+    /// Downloads from loopback addresses allowed (a local mirror; the tests).
+    pub download_allow_loopback: bool,
+    /// Downloads from private, link-local, unique-local and shared addresses allowed.
+    pub download_allow_private_networks: bool,
+    /// A download that receives nothing for this long fails, s.
+    pub download_timeout_s: f64,
 }
 
 impl Default for ServiceConfig {
@@ -78,12 +90,18 @@ impl Default for ServiceConfig {
             current_noise_mps: 0.04,
             current_memory_h: 72.0,
             trim_sigma_cc: 150.0,
+
+            dataset_dirs: Vec::new(),
+            download_schemes: vec!["https".into()],
+            download_allow_loopback: false,
+            download_allow_private_networks: false,
+            download_timeout_s: 120.0,
         }
     }
 }
 
 /// The settings, as `GLIDEPATH_<KEY>` reads them.
-const KEYS: [&str; 21] = [
+const KEYS: [&str; 26] = [
     "listen",
     "database_url",
     "max_body_bytes",
@@ -105,6 +123,11 @@ const KEYS: [&str; 21] = [
     "current_noise_mps",
     "current_memory_h",
     "trim_sigma_cc",
+    "dataset_dirs",
+    "download_schemes",
+    "download_allow_loopback",
+    "download_allow_private_networks",
+    "download_timeout_s",
 ];
 
 #[derive(Debug, thiserror::Error)]
@@ -160,6 +183,16 @@ impl ServiceConfig {
         positive("current_noise_mps", self.current_noise_mps)?;
         positive("current_memory_h", self.current_memory_h)?;
         positive("trim_sigma_cc", self.trim_sigma_cc)?;
+        positive("download_timeout_s", self.download_timeout_s)?;
+        if let Some(s) = self
+            .download_schemes
+            .iter()
+            .find(|s| !matches!(s.as_str(), "https" | "http"))
+        {
+            return Err(ConfigError(format!(
+                "`download_schemes`: `{s}` cannot be downloaded (give `https` and/or `http`)"
+            )));
+        }
         if !(self.replan_interval_s.is_finite() && self.replan_interval_s >= 0.0) {
             return Err(ConfigError(format!(
                 "`replan_interval_s` must be zero or positive, got {}",
@@ -189,6 +222,25 @@ impl ServiceConfig {
 }
 
 impl ServiceConfig {
+    /// The directories dataset paths may name: `data_dir` (where downloads go) and
+    /// `dataset_dirs`.
+    pub fn data_dirs(&self) -> crate::env::data_dirs::DataDirs {
+        crate::env::data_dirs::DataDirs::new(
+            std::iter::once(self.data_dir.clone()).chain(self.dataset_dirs.iter().cloned()),
+        )
+    }
+
+    /// Where dataset downloads may go, as configured.
+    pub fn download_policy(&self) -> crate::env::fetch::DownloadPolicy {
+        crate::env::fetch::DownloadPolicy {
+            schemes: self.download_schemes.clone(),
+            allow_loopback: self.download_allow_loopback,
+            allow_private_networks: self.download_allow_private_networks,
+            stall_timeout: std::time::Duration::from_secs_f64(self.download_timeout_s),
+            connect_timeout: std::time::Duration::from_secs_f64(self.download_timeout_s.min(30.0)),
+        }
+    }
+
     /// The internal model's priors as configured.
     pub fn model_priors(&self) -> crate::supervision::ModelPriors {
         use crate::supervision::{BuoyancyPrior, ConsumptionPrior, CurrentPrior, ModelPriors};

@@ -162,20 +162,24 @@ async fn fetch(state: &AppState, job: &JobRow) -> Result<String, String> {
         .await
         .map_err(|e| e.to_string())?
         .ok_or_else(|| format!("no dataset {id}"))?;
-    let dir = state.config.data_dir.clone();
+    let expected_sha256 = serde_json::from_str::<serde_json::Value>(&job.payload)
+        .ok()
+        .and_then(|v| v["sha256"].as_str().map(str::to_string));
+    let target = state.config.data_dir.join(format!("{id}.nc"));
+    let policy = state.config.download_policy();
     let url = row.source.clone();
-    let target = dir.join(format!("{id}.nc"));
     let mut r = row.clone();
+    // The same downloader as `glidepath data fetch`: policy, stall timeout, resume, checksum.
     let downloaded = tokio::task::spawn_blocking(move || -> Result<_, String> {
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let partial = target.with_extension("part");
-        let mut response = reqwest::blocking::get(&url)
-            .and_then(|r| r.error_for_status())
-            .map_err(|e| format!("download of {url} failed: {e}"))?;
-        let mut file = std::fs::File::create(&partial).map_err(|e| e.to_string())?;
-        std::io::copy(&mut response, &mut file).map_err(|e| format!("download of {url}: {e}"))?;
-        std::fs::rename(&partial, &target).map_err(|e| e.to_string())?;
-        read_coverage(&mut r, &target)?;
+        let d = crate::env::fetch::download(
+            &url,
+            &target,
+            &policy,
+            expected_sha256.as_deref(),
+            &mut |_, _| {},
+        )
+        .map_err(|e| e.to_string())?;
+        read_coverage(&mut r, &d.path)?;
         Ok(r)
     })
     .await

@@ -125,6 +125,8 @@ pub fn test_config(db: &TestDb) -> ServiceConfig {
         // Small enough that an oversized test body fits in the socket buffers: the server
         // answers 413 before the client has to stop writing (no reset mid-send).
         max_body_bytes: 64 * 1024,
+        // The tests write their datasets into temporary directories.
+        dataset_dirs: vec![std::env::temp_dir()],
         ..ServiceConfig::default()
     }
 }

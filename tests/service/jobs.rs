@@ -158,6 +158,8 @@ on_both_databases!(
         let data = tempfile::tempdir().unwrap();
         let config = glidepath::service::ServiceConfig {
             data_dir: data.path().to_path_buf(),
+            download_schemes: vec!["http".into()],
+            download_allow_loopback: true,
             ..test_config(&db)
         };
         let mut s = TestServer::start_with(config).await;

@@ -18,7 +18,7 @@ use axum::Json;
 use axum::extract::State;
 use axum::http::StatusCode;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use utoipa::{IntoParams, ToSchema};
 
 #[derive(Debug, Deserialize, ToSchema)]
@@ -27,10 +27,15 @@ pub struct NewDataset {
     /// `currents` or `bathymetry`.
     pub kind: String,
     pub name: String,
-    /// A NetCDF file on the server.
+    /// A NetCDF file in one of the server's data directories (`data_dir`, `dataset_dirs`):
+    /// absolute, or relative to a data directory.
     pub path: Option<String>,
-    /// Or an http(s) URL the server downloads.
+    /// Or a URL the server downloads (schemes `download_schemes`, https by default; public
+    /// addresses only unless configured otherwise).
     pub url: Option<String>,
+    /// The SHA-256 the downloaded file must have (64 hexadecimal digits); a different file
+    /// fails the download job.
+    pub sha256: Option<String>,
     /// Eastward and northward variables, when the names are not standard.
     pub east_var: Option<String>,
     pub north_var: Option<String>,
@@ -237,15 +242,24 @@ pub async fn register(
             return Err(Problem::invalid("valid_to", "ends before valid_from"));
         }
     }
+    if let Some(digest) = &body.sha256 {
+        if digest.len() != 64 || !digest.chars().all(|c| c.is_ascii_hexdigit()) {
+            return Err(Problem::invalid(
+                "sha256",
+                "give the SHA-256 of the file as 64 hexadecimal digits",
+            ));
+        }
+    }
     let source = match (&body.path, &body.url) {
         (Some(p), None) => p.clone(),
         (None, Some(u)) => {
-            if !(u.starts_with("http://") || u.starts_with("https://")) {
-                return Err(Problem::invalid(
-                    "url",
-                    "only http and https URLs can be fetched",
-                ));
-            }
+            // Scheme and addresses now, for a clear answer; the download checks them again.
+            let policy = state.config.download_policy();
+            let url = u.clone();
+            tokio::task::spawn_blocking(move || policy.check_source(&url))
+                .await
+                .map_err(|e| Problem::internal(e.to_string()))?
+                .map_err(|e| Problem::invalid("url", e.to_string()))?;
             u.clone()
         }
         _ => {
@@ -275,13 +289,13 @@ pub async fn register(
         created_at: crate::service::now_rfc3339(),
     };
     if body.path.is_some() {
-        let path = PathBuf::from(&source);
-        if !path.is_file() {
-            return Err(Problem::invalid(
-                "path",
-                format!("no file {source} on the server"),
-            ));
-        }
+        // One answer for every path outside the data directories, existing or not.
+        let dirs = state.config.data_dirs();
+        let requested = source.clone();
+        let path = tokio::task::spawn_blocking(move || dirs.resolve(&requested))
+            .await
+            .map_err(|e| Problem::internal(e.to_string()))?
+            .map_err(|e| Problem::invalid("path", e.to_string()))?;
         let mut r = row.clone();
         row = tokio::task::spawn_blocking(move || read_coverage(&mut r, &path).map(|_| r))
             .await
@@ -293,7 +307,7 @@ pub async fn register(
         Ok((StatusCode::CREATED, Json(DatasetView::from_row(row, jobs))))
     } else {
         state.store.insert_dataset(&row).await?;
-        let payload = serde_json::json!({"dataset_id": row.id});
+        let payload = serde_json::json!({"dataset_id": row.id, "sha256": body.sha256});
         let job = state
             .store
             .enqueue_job(
