@@ -10,7 +10,7 @@ paths:
     get:
       tags:
       - datasets
-      operationId: list
+      operationId: list_datasets
       responses:
         '200':
           description: Every dataset
@@ -37,7 +37,7 @@ paths:
     post:
       tags:
       - datasets
-      operationId: register
+      operationId: register_dataset
       requestBody:
         content:
           application/json:
@@ -75,7 +75,7 @@ paths:
     get:
       tags:
       - datasets
-      operationId: get
+      operationId: get_dataset
       parameters:
       - name: id
         in: path
@@ -114,7 +114,7 @@ paths:
     get:
       tags:
       - gliders
-      operationId: list
+      operationId: list_gliders
       responses:
         '200':
           description: Every glider
@@ -141,7 +141,7 @@ paths:
     post:
       tags:
       - gliders
-      operationId: register
+      operationId: register_glider
       requestBody:
         content:
           application/json:
@@ -185,7 +185,7 @@ paths:
     get:
       tags:
       - gliders
-      operationId: get
+      operationId: get_glider
       parameters:
       - name: id
         in: path
@@ -224,7 +224,7 @@ paths:
     get:
       tags:
       - surfacings
-      operationId: list
+      operationId: list_surfacings
       parameters:
       - name: id
         in: path
@@ -264,7 +264,7 @@ paths:
     post:
       tags:
       - surfacings
-      operationId: post
+      operationId: post_surfacing
       parameters:
       - name: id
         in: path
@@ -339,7 +339,7 @@ paths:
     post:
       tags:
       - surfacings
-      operationId: post
+      operationId: post_telemetry
       parameters:
       - name: id
         in: path
@@ -348,7 +348,7 @@ paths:
         schema:
           type: string
       - name: file
-        in: path
+        in: query
         description: |-
           The file's name as the glider wrote it, e.g. `sea035.12.gli.sub.38` or
           `sea046.45.pld1.raw.10.gz`: it says the cycle and the kind.
@@ -421,16 +421,19 @@ paths:
     get:
       tags:
       - datasets
-      operationId: jobs
+      operationId: list_jobs
       parameters:
       - name: kind
-        in: path
-        description: '`replan`, `simulation` or `fetch`.'
-        required: true
+        in: query
+        description: Only jobs of this kind; any other value is refused (400).
+        required: false
         schema:
-          type:
-          - string
-          - 'null'
+          type: string
+          description: What a background job does, as `?kind=` filters on it.
+          enum:
+          - replan
+          - simulation
+          - fetch
       responses:
         '200':
           description: Background jobs, oldest first
@@ -458,16 +461,20 @@ paths:
     get:
       tags:
       - missions
-      operationId: list
+      operationId: list_missions
       parameters:
       - name: status
-        in: path
-        description: '`planned`, `active`, `paused` or `ended`.'
-        required: true
+        in: query
+        description: Only missions in this state; any other value is refused (400).
+        required: false
         schema:
-          type:
-          - string
-          - 'null'
+          type: string
+          description: A mission's life-cycle state, as `?status=` filters on it.
+          enum:
+          - planned
+          - active
+          - paused
+          - ended
       responses:
         '200':
           description: Missions
@@ -494,7 +501,7 @@ paths:
     post:
       tags:
       - missions
-      operationId: create
+      operationId: create_mission
       requestBody:
         content:
           application/json:
@@ -532,7 +539,7 @@ paths:
     get:
       tags:
       - missions
-      operationId: get
+      operationId: get_mission
       parameters:
       - name: id
         in: path
@@ -571,7 +578,7 @@ paths:
     post:
       tags:
       - missions
-      operationId: amend
+      operationId: amend_mission
       parameters:
       - name: id
         in: path
@@ -628,7 +635,7 @@ paths:
     post:
       tags:
       - missions
-      operationId: assign
+      operationId: assign_mission
       parameters:
       - name: id
         in: path
@@ -685,7 +692,7 @@ paths:
     post:
       tags:
       - missions
-      operationId: end
+      operationId: end_mission
       parameters:
       - name: id
         in: path
@@ -730,7 +737,7 @@ paths:
     get:
       tags:
       - missions
-      operationId: events
+      operationId: list_mission_events
       parameters:
       - name: id
         in: path
@@ -771,7 +778,7 @@ paths:
     get:
       tags:
       - forecasts
-      operationId: forecast
+      operationId: get_latest_forecast
       parameters:
       - name: id
         in: path
@@ -810,7 +817,7 @@ paths:
     get:
       tags:
       - forecasts
-      operationId: forecasts
+      operationId: list_forecasts
       parameters:
       - name: id
         in: path
@@ -851,7 +858,7 @@ paths:
     post:
       tags:
       - missions
-      operationId: pause
+      operationId: pause_mission
       parameters:
       - name: id
         in: path
@@ -896,7 +903,7 @@ paths:
     get:
       tags:
       - missions
-      operationId: plans
+      operationId: list_mission_plans
       parameters:
       - name: id
         in: path
@@ -937,7 +944,7 @@ paths:
     get:
       tags:
       - missions
-      operationId: plan
+      operationId: get_mission_plan
       parameters:
       - name: id
         in: path
@@ -983,7 +990,7 @@ paths:
     post:
       tags:
       - missions
-      operationId: start
+      operationId: start_mission
       parameters:
       - name: id
         in: path
@@ -1028,7 +1035,7 @@ paths:
     get:
       tags:
       - forecasts
-      operationId: track
+      operationId: get_mission_track
       parameters:
       - name: id
         in: path
@@ -1037,13 +1044,11 @@ paths:
         schema:
           type: string
       - name: forecasts
-        in: path
+        in: query
         description: How many of the latest forecast tracks to include (default 10).
-        required: true
+        required: false
         schema:
-          type:
-          - integer
-          - 'null'
+          type: integer
           minimum: 0
       responses:
         '200':
@@ -1076,7 +1081,7 @@ paths:
     get:
       tags:
       - simulations
-      operationId: list
+      operationId: list_simulations
       responses:
         '200':
           description: Every simulation job
@@ -1103,7 +1108,7 @@ paths:
     post:
       tags:
       - simulations
-      operationId: create
+      operationId: create_simulation
       requestBody:
         content:
           application/json:
@@ -1141,7 +1146,7 @@ paths:
     get:
       tags:
       - simulations
-      operationId: get
+      operationId: get_simulation
       parameters:
       - name: id
         in: path
@@ -1180,7 +1185,7 @@ paths:
     post:
       tags:
       - simulations
-      operationId: cancel
+      operationId: cancel_simulation
       parameters:
       - name: id
         in: path
@@ -1219,7 +1224,7 @@ paths:
     get:
       tags:
       - tokens
-      operationId: list
+      operationId: list_tokens
       responses:
         '200':
           description: Every token (without secrets)
@@ -1246,7 +1251,7 @@ paths:
     post:
       tags:
       - tokens
-      operationId: create
+      operationId: create_token
       requestBody:
         content:
           application/json:
@@ -1284,7 +1289,7 @@ paths:
     delete:
       tags:
       - tokens
-      operationId: revoke
+      operationId: revoke_token
       parameters:
       - name: id
         in: path
@@ -1336,7 +1341,7 @@ components:
             type: integer
             minimum: 0
           waypoint:
-            type: object
+            $ref: '#/components/schemas/PlanWaypoint'
       - type: object
         description: 'Skips the target of `segment`: the glider heads straight for the one after it.'
         required:
@@ -1382,7 +1387,7 @@ components:
             enum:
             - add_navigation_profile
           profile:
-            type: object
+            $ref: '#/components/schemas/PlanNavigationProfile'
       - type: object
         description: Adds (or replaces, by name) a payload profile.
         required:
@@ -1394,7 +1399,7 @@ components:
             enum:
             - add_payload_profile
           profile:
-            type: object
+            $ref: '#/components/schemas/PlanPayloadProfile'
       description: One change to a plan. Only segments not yet flown may change.
     AmendmentRequest:
       type: object
@@ -2200,7 +2205,7 @@ components:
           type: object
           description: |-
             Overrides merged over the vehicle configuration (`config/seaexplorer.toml` as JSON),
-            e.g. `{"hydrodynamics": {"drag_coefficient_c_d0": 0.3}}`.
+            e.g. `{"hydrodynamics": {"drag_coefficient_0": 0.3}}`.
         name:
           type: string
           description: Unique name, e.g. `SEA041`; surfacings may address the glider by it.
@@ -2217,6 +2222,16 @@ components:
           type: string
           description: Only `seaexplorer` for now.
       additionalProperties: false
+      example:
+        battery_pack: li-ion-standard
+        calibration:
+          hydrodynamics:
+            drag_coefficient_0: 0.3
+        name: SEA041
+        sensors:
+        - GPCTD
+        serial: SEA041
+        vehicle_model: seaexplorer
     NewMission:
       type: object
       required:
@@ -2293,6 +2308,12 @@ components:
         role:
           $ref: '#/components/schemas/Role'
       additionalProperties: false
+    PlanNavigationProfile:
+      type: object
+      description: A navigation profile in the plan schema (`navigation_profiles[]`).
+    PlanPayloadProfile:
+      type: object
+      description: A payload profile in the plan schema (`payload_profiles[]`).
     PlanVersionView:
       type: object
       required:
@@ -2314,6 +2335,9 @@ components:
         version:
           type: integer
           format: int64
+    PlanWaypoint:
+      type: object
+      description: 'A waypoint in the plan schema: `name`, `lat_deg`, `lon_deg`, `validation_distance_m`.'
     PositionBody:
       type: object
       required:

@@ -53,3 +53,43 @@ pub fn yaml() -> String {
         .to_yaml()
         .unwrap_or_else(|e| format!("# cannot render the OpenAPI document: {e}\n"))
 }
+
+/// The document as JSON, for tools and tests that walk it.
+pub fn json() -> serde_json::Value {
+    serde_json::to_value(ApiDoc::openapi()).unwrap_or_default()
+}
+
+/// Plan parts that amendments carry as JSON in the CLI's plan schema: named components (not
+/// inline objects) so that a generated client has one model for each.
+macro_rules! plan_part {
+    ($name:ident, $description:literal) => {
+        pub struct $name;
+
+        impl utoipa::PartialSchema for $name {
+            fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+                utoipa::openapi::ObjectBuilder::new()
+                    .description(Some($description))
+                    .into()
+            }
+        }
+
+        impl utoipa::ToSchema for $name {
+            fn name() -> std::borrow::Cow<'static, str> {
+                stringify!($name).into()
+            }
+        }
+    };
+}
+
+plan_part!(
+    PlanWaypoint,
+    "A waypoint in the plan schema: `name`, `lat_deg`, `lon_deg`, `validation_distance_m`."
+);
+plan_part!(
+    PlanNavigationProfile,
+    "A navigation profile in the plan schema (`navigation_profiles[]`)."
+);
+plan_part!(
+    PlanPayloadProfile,
+    "A payload profile in the plan schema (`payload_profiles[]`)."
+);

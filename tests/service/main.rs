@@ -15,6 +15,7 @@ mod dataset_sources;
 mod internal_model;
 mod jobs;
 mod msn_missions;
+mod openapi_document;
 mod real_replay;
 mod resilience;
 mod review_findings;

@@ -203,7 +203,7 @@ pub async fn queue_replans(
     Ok(jobs)
 }
 
-#[utoipa::path(post, path = "/v1/datasets", tag = "datasets", request_body = NewDataset,
+#[utoipa::path(post, path = "/v1/datasets", operation_id = "register_dataset", tag = "datasets", request_body = NewDataset,
     security(("bearer" = [])),
     responses((status = 201, description = "Registered (ready, or fetching for a URL); replans queued", body = DatasetView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -323,7 +323,7 @@ pub async fn register(
     }
 }
 
-#[utoipa::path(get, path = "/v1/datasets", tag = "datasets", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/datasets", operation_id = "list_datasets", tag = "datasets", security(("bearer" = [])),
     responses((status = 200, description = "Every dataset", body = [DatasetView]),
         (status = 401, description = "No or unknown token", body = Problem),
         (status = 403, description = "An ingest token", body = Problem)))]
@@ -340,7 +340,7 @@ pub async fn list(
     ))
 }
 
-#[utoipa::path(get, path = "/v1/datasets/{id}", tag = "datasets", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/datasets/{id}", operation_id = "get_dataset", tag = "datasets", security(("bearer" = [])),
     params(("id" = String, Path, description = "Dataset id")),
     responses((status = 200, description = "The dataset", body = DatasetView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -361,12 +361,33 @@ pub async fn get(
 }
 
 #[derive(Debug, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct JobFilter {
-    /// `replan`, `simulation` or `fetch`.
-    pub kind: Option<String>,
+    /// Only jobs of this kind; any other value is refused (400).
+    #[param(inline)]
+    pub kind: Option<JobKind>,
 }
 
-#[utoipa::path(get, path = "/v1/jobs", tag = "datasets", security(("bearer" = [])),
+/// What a background job does, as `?kind=` filters on it.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum JobKind {
+    Replan,
+    Simulation,
+    Fetch,
+}
+
+impl JobKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Replan => "replan",
+            Self::Simulation => "simulation",
+            Self::Fetch => "fetch",
+        }
+    }
+}
+
+#[utoipa::path(get, path = "/v1/jobs", operation_id = "list_jobs", tag = "datasets", security(("bearer" = [])),
     params(JobFilter),
     responses((status = 200, description = "Background jobs, oldest first", body = [JobView]),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -377,7 +398,7 @@ pub async fn jobs(
     QueryParams(filter): QueryParams<JobFilter>,
 ) -> ApiResult<Json<Vec<JobView>>> {
     caller.require_pilot()?;
-    let rows = state.store.jobs(filter.kind.as_deref()).await?;
+    let rows = state.store.jobs(filter.kind.map(JobKind::as_str)).await?;
     Ok(Json(
         rows.into_iter()
             .map(JobView::from_row)

@@ -16,6 +16,9 @@ use utoipa::ToSchema;
 
 #[derive(Debug, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"name": "SEA041", "serial": "SEA041", "vehicle_model": "seaexplorer",
+    "battery_pack": "li-ion-standard", "sensors": ["GPCTD"],
+    "calibration": {"hydrodynamics": {"drag_coefficient_0": 0.3}}}))]
 pub struct NewGlider {
     /// Unique name, e.g. `SEA041`; surfacings may address the glider by it.
     pub name: String,
@@ -29,7 +32,7 @@ pub struct NewGlider {
     #[serde(default)]
     pub sensors: Vec<String>,
     /// Overrides merged over the vehicle configuration (`config/seaexplorer.toml` as JSON),
-    /// e.g. `{"hydrodynamics": {"drag_coefficient_c_d0": 0.3}}`.
+    /// e.g. `{"hydrodynamics": {"drag_coefficient_0": 0.3}}`.
     #[serde(default)]
     #[schema(value_type = Object)]
     pub calibration: serde_json::Value,
@@ -67,7 +70,7 @@ impl GliderView {
     }
 }
 
-#[utoipa::path(post, path = "/v1/gliders", tag = "gliders", request_body = NewGlider,
+#[utoipa::path(post, path = "/v1/gliders", operation_id = "register_glider", tag = "gliders", request_body = NewGlider,
     security(("bearer" = [])),
     responses((status = 201, description = "Registered", body = GliderView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -149,7 +152,7 @@ pub async fn register(
     Ok((StatusCode::CREATED, Json(GliderView::from_row(row)?)))
 }
 
-#[utoipa::path(get, path = "/v1/gliders", tag = "gliders", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/gliders", operation_id = "list_gliders", tag = "gliders", security(("bearer" = [])),
     responses((status = 200, description = "Every glider", body = [GliderView]),
         (status = 401, description = "No or unknown token", body = Problem),
         (status = 403, description = "An ingest token", body = Problem)))]
@@ -166,7 +169,7 @@ pub async fn list(
     ))
 }
 
-#[utoipa::path(get, path = "/v1/gliders/{id}", tag = "gliders", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/gliders/{id}", operation_id = "get_glider", tag = "gliders", security(("bearer" = [])),
     params(("id" = String, Path, description = "Glider id or name")),
     responses((status = 200, description = "The glider", body = GliderView),
         (status = 401, description = "No or unknown token", body = Problem),

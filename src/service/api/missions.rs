@@ -120,7 +120,7 @@ pub enum Amendment {
     /// goes on to the old target with the same profiles.
     InsertWaypoint {
         segment: usize,
-        #[schema(value_type = Object)]
+        #[schema(value_type = crate::service::openapi::PlanWaypoint)]
         waypoint: Waypoint,
     },
     /// Skips the target of `segment`: the glider heads straight for the one after it.
@@ -133,12 +133,12 @@ pub enum Amendment {
     },
     /// Adds (or replaces, by name) a navigation profile.
     AddNavigationProfile {
-        #[schema(value_type = Object)]
+        #[schema(value_type = crate::service::openapi::PlanNavigationProfile)]
         profile: NavigationProfile,
     },
     /// Adds (or replaces, by name) a payload profile.
     AddPayloadProfile {
-        #[schema(value_type = Object)]
+        #[schema(value_type = crate::service::openapi::PlanPayloadProfile)]
         profile: PayloadProfile,
     },
 }
@@ -159,12 +159,36 @@ pub struct AmendmentResult {
 }
 
 #[derive(Debug, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct MissionFilter {
-    /// `planned`, `active`, `paused` or `ended`.
-    pub status: Option<String>,
+    /// Only missions in this state; any other value is refused (400).
+    #[param(inline)]
+    pub status: Option<MissionStatus>,
+}
+
+/// A mission's life-cycle state, as `?status=` filters on it.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum MissionStatus {
+    Planned,
+    Active,
+    Paused,
+    Ended,
+}
+
+impl MissionStatus {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Planned => "planned",
+            Self::Active => "active",
+            Self::Paused => "paused",
+            Self::Ended => "ended",
+        }
+    }
 }
 
 #[derive(Debug, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct TrackQuery {
     /// How many of the latest forecast tracks to include (default 10).
     pub forecasts: Option<usize>,
@@ -341,7 +365,7 @@ pub(crate) async fn checked_plan(
     Ok((plan, glider))
 }
 
-#[utoipa::path(post, path = "/v1/missions", tag = "missions", request_body = NewMission,
+#[utoipa::path(post, path = "/v1/missions", operation_id = "create_mission", tag = "missions", request_body = NewMission,
     security(("bearer" = [])),
     responses((status = 201, description = "Created (status `planned`)", body = MissionView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -426,7 +450,7 @@ pub async fn create(
     Ok((StatusCode::CREATED, Json(created)))
 }
 
-#[utoipa::path(get, path = "/v1/missions", tag = "missions", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/missions", operation_id = "list_missions", tag = "missions", security(("bearer" = [])),
     params(MissionFilter),
     responses((status = 200, description = "Missions", body = [MissionView]),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -437,7 +461,10 @@ pub async fn list(
     QueryParams(filter): QueryParams<MissionFilter>,
 ) -> ApiResult<Json<Vec<MissionView>>> {
     caller.require_pilot()?;
-    let rows = state.store.list_missions(filter.status.as_deref()).await?;
+    let rows = state
+        .store
+        .list_missions(filter.status.map(MissionStatus::as_str))
+        .await?;
     let mut out = Vec::with_capacity(rows.len());
     for m in rows {
         out.push(mission_view(&state, m).await?);
@@ -445,7 +472,7 @@ pub async fn list(
     Ok(Json(out))
 }
 
-#[utoipa::path(get, path = "/v1/missions/{id}", tag = "missions", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/missions/{id}", operation_id = "get_mission", tag = "missions", security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
     responses((status = 200, description = "The mission and its current plan", body = MissionView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -461,7 +488,7 @@ pub async fn get(
     Ok(Json(mission_view(&state, m).await?))
 }
 
-#[utoipa::path(post, path = "/v1/missions/{id}/assign", tag = "missions", request_body = Assignment,
+#[utoipa::path(post, path = "/v1/missions/{id}/assign", operation_id = "assign_mission", tag = "missions", request_body = Assignment,
     security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
     responses((status = 200, description = "Assigned", body = MissionView),
@@ -542,7 +569,7 @@ async fn transition(
     Ok(Json(mission_view(state, m).await?))
 }
 
-#[utoipa::path(post, path = "/v1/missions/{id}/start", tag = "missions", security(("bearer" = [])),
+#[utoipa::path(post, path = "/v1/missions/{id}/start", operation_id = "start_mission", tag = "missions", security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
     responses((status = 200, description = "Active; a first forecast from launch is stored", body = MissionView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -621,7 +648,7 @@ pub async fn start(
     Ok(view)
 }
 
-#[utoipa::path(post, path = "/v1/missions/{id}/pause", tag = "missions", security(("bearer" = [])),
+#[utoipa::path(post, path = "/v1/missions/{id}/pause", operation_id = "pause_mission", tag = "missions", security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
     responses((status = 200, description = "Paused (surfacings are still taken in)", body = MissionView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -645,7 +672,7 @@ pub async fn pause(
     transition(&state, &caller, m, "paused", glider, "pause", None).await
 }
 
-#[utoipa::path(post, path = "/v1/missions/{id}/end", tag = "missions", security(("bearer" = [])),
+#[utoipa::path(post, path = "/v1/missions/{id}/end", operation_id = "end_mission", tag = "missions", security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
     responses((status = 200, description = "Ended", body = MissionView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -760,7 +787,7 @@ pub fn apply_amendments(
     Ok(plan)
 }
 
-#[utoipa::path(post, path = "/v1/missions/{id}/amendments", tag = "missions",
+#[utoipa::path(post, path = "/v1/missions/{id}/amendments", operation_id = "amend_mission", tag = "missions",
     request_body = AmendmentRequest, security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
     responses((status = 200, description = "The new plan version (and forecast)", body = AmendmentResult),
@@ -819,7 +846,7 @@ pub async fn amend(
     }))
 }
 
-#[utoipa::path(get, path = "/v1/missions/{id}/plans", tag = "missions", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/missions/{id}/plans", operation_id = "list_mission_plans", tag = "missions", security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
     responses((status = 200, description = "Every version of the plan, oldest first", body = [PlanVersionView]),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -850,7 +877,7 @@ fn plan_view(r: &PlanVersionRow) -> ApiResult<PlanVersionView> {
     })
 }
 
-#[utoipa::path(get, path = "/v1/missions/{id}/plans/{version}", tag = "missions", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/missions/{id}/plans/{version}", operation_id = "get_mission_plan", tag = "missions", security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id"), ("version" = i64, Path, description = "Plan version (1 is the original)")),
     responses((status = 200, description = "That version", body = PlanVersionView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -873,7 +900,7 @@ pub async fn plan(
     Ok(Json(plan_view(&row)?))
 }
 
-#[utoipa::path(get, path = "/v1/missions/{id}/events", tag = "missions", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/missions/{id}/events", operation_id = "list_mission_events", tag = "missions", security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
     responses((status = 200, description = "Who did what, when", body = [MissionEventView]),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -899,7 +926,7 @@ pub async fn events(
     ))
 }
 
-#[utoipa::path(get, path = "/v1/missions/{id}/forecast", tag = "forecasts", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/missions/{id}/forecast", operation_id = "get_latest_forecast", tag = "forecasts", security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
     responses((status = 200, description = "The newest forecast", body = ForecastView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -919,7 +946,7 @@ pub async fn forecast(
     Ok(Json(f.view))
 }
 
-#[utoipa::path(get, path = "/v1/missions/{id}/forecasts", tag = "forecasts", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/missions/{id}/forecasts", operation_id = "list_forecasts", tag = "forecasts", security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
     responses((status = 200, description = "Every forecast, oldest first", body = [ForecastSummary]),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -951,7 +978,7 @@ pub async fn forecasts(
     Ok(Json(out))
 }
 
-#[utoipa::path(get, path = "/v1/missions/{id}/track", tag = "forecasts", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/missions/{id}/track", operation_id = "get_mission_track", tag = "forecasts", security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id"), TrackQuery),
     responses((status = 200, description = "GeoJSON FeatureCollection: the observed track and the latest forecast tracks", content_type = "application/geo+json", body = Object),
         (status = 401, description = "No or unknown token", body = Problem),

@@ -24,7 +24,7 @@ pub struct NewSimulation {
     pub glider: Option<String>,
 }
 
-#[utoipa::path(post, path = "/v1/simulations", tag = "simulations", request_body = NewSimulation,
+#[utoipa::path(post, path = "/v1/simulations", operation_id = "create_simulation", tag = "simulations", request_body = NewSimulation,
     security(("bearer" = [])),
     responses((status = 202, description = "Queued", body = JobView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -68,7 +68,7 @@ async fn find(state: &AppState, id: &str) -> ApiResult<crate::store::jobs::JobRo
         .ok_or_else(|| Problem::not_found(format!("no simulation {id}")))
 }
 
-#[utoipa::path(get, path = "/v1/simulations", tag = "simulations", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/simulations", operation_id = "list_simulations", tag = "simulations", security(("bearer" = [])),
     responses((status = 200, description = "Every simulation job", body = [JobView]),
         (status = 401, description = "No or unknown token", body = Problem),
         (status = 403, description = "An ingest token", body = Problem)))]
@@ -82,7 +82,7 @@ pub async fn list(State(state): State<AppState>, caller: Caller) -> ApiResult<Js
     ))
 }
 
-#[utoipa::path(get, path = "/v1/simulations/{id}", tag = "simulations", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/simulations/{id}", operation_id = "get_simulation", tag = "simulations", security(("bearer" = [])),
     params(("id" = String, Path, description = "Simulation id")),
     responses((status = 200, description = "Status, and the result once done", body = JobView),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -97,7 +97,7 @@ pub async fn get(
     Ok(Json(JobView::from_row(find(&state, &id).await?)?))
 }
 
-#[utoipa::path(post, path = "/v1/simulations/{id}/cancel", tag = "simulations", security(("bearer" = [])),
+#[utoipa::path(post, path = "/v1/simulations/{id}/cancel", operation_id = "cancel_simulation", tag = "simulations", security(("bearer" = [])),
     params(("id" = String, Path, description = "Simulation id")),
     responses((status = 200, description = "Cancelled (a running one ends cancelled, without a result)", body = JobView),
         (status = 401, description = "No or unknown token", body = Problem),

@@ -401,7 +401,7 @@ pub(crate) fn answer(
         .into_response())
 }
 
-#[utoipa::path(post, path = "/v1/gliders/{id}/surfacings", tag = "surfacings",
+#[utoipa::path(post, path = "/v1/gliders/{id}/surfacings", operation_id = "post_surfacing", tag = "surfacings",
     request_body = SurfacingBody, security(("bearer" = [])),
     params(("id" = String, Path, description = "Glider id or name")),
     responses((status = 201, description = "Stored; the heading and the forecast", body = SurfacingAnswer),
@@ -646,7 +646,7 @@ pub(crate) async fn take_report(
     ))
 }
 
-#[utoipa::path(get, path = "/v1/gliders/{id}/surfacings", tag = "surfacings", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/gliders/{id}/surfacings", operation_id = "list_surfacings", tag = "surfacings", security(("bearer" = [])),
     params(("id" = String, Path, description = "Glider id or name")),
     responses((status = 200, description = "The glider's surfacings in its current (or last) mission, in time order", body = [SurfacingView]),
         (status = 401, description = "No or unknown token", body = Problem),

@@ -41,6 +41,7 @@ use utoipa::{IntoParams, ToSchema};
 const MAX_TEXT_BYTES: u64 = 256 << 20;
 
 #[derive(Debug, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct TelemetryQuery {
     /// The file's name as the glider wrote it, e.g. `sea035.12.gli.sub.38` or
     /// `sea046.45.pld1.raw.10.gz`: it says the cycle and the kind.
@@ -165,7 +166,7 @@ fn checked_name(name: &str) -> ApiResult<LogName> {
     })
 }
 
-#[utoipa::path(post, path = "/v1/gliders/{id}/telemetry", tag = "surfacings",
+#[utoipa::path(post, path = "/v1/gliders/{id}/telemetry", operation_id = "post_telemetry", tag = "surfacings",
     request_body(content = Vec<u8>, description = "The file's bytes as the glider sent them (text or gzip)", content_type = "application/octet-stream"),
     security(("bearer" = [])),
     params(("id" = String, Path, description = "Glider id or name"), TelemetryQuery),

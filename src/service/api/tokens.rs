@@ -104,7 +104,7 @@ pub async fn create_token(
     })
 }
 
-#[utoipa::path(post, path = "/v1/tokens", tag = "tokens", request_body = NewToken,
+#[utoipa::path(post, path = "/v1/tokens", operation_id = "create_token", tag = "tokens", request_body = NewToken,
     security(("bearer" = [])),
     responses((status = 201, description = "The new token, shown once", body = CreatedToken),
         (status = 401, description = "No or unknown token", body = Problem),
@@ -126,7 +126,7 @@ pub async fn create(
     Ok((StatusCode::CREATED, Json(created)))
 }
 
-#[utoipa::path(get, path = "/v1/tokens", tag = "tokens", security(("bearer" = [])),
+#[utoipa::path(get, path = "/v1/tokens", operation_id = "list_tokens", tag = "tokens", security(("bearer" = [])),
     responses((status = 200, description = "Every token (without secrets)", body = [TokenView]),
         (status = 401, description = "No or unknown token", body = Problem),
         (status = 403, description = "Not an admin token", body = Problem)))]
@@ -139,7 +139,7 @@ pub async fn list(
     Ok(Json(rows.into_iter().map(TokenView::from).collect()))
 }
 
-#[utoipa::path(delete, path = "/v1/tokens/{id}", tag = "tokens", security(("bearer" = [])),
+#[utoipa::path(delete, path = "/v1/tokens/{id}", operation_id = "revoke_token", tag = "tokens", security(("bearer" = [])),
     params(("id" = String, Path, description = "Token id")),
     responses((status = 204, description = "Revoked"),
         (status = 401, description = "No or unknown token", body = Problem),

@@ -111,6 +111,9 @@ pub enum ConfigError {
     Parse { origin: String, message: String },
     #[error("vehicle configuration '{origin}': {message}")]
     Invalid { origin: String, message: String },
+    /// Overrides (JSON, e.g. a glider's calibration) that do not fit the schema.
+    #[error("{origin} does not fit the vehicle configuration: {message}")]
+    Overrides { origin: String, message: String },
 }
 
 impl SeaExplorerConfig {
@@ -144,13 +147,13 @@ impl SeaExplorerConfig {
                 (b, o) => *b = o.clone(),
             }
         }
-        let mut value = serde_json::to_value(self).map_err(|e| ConfigError::Parse {
+        let mut value = serde_json::to_value(self).map_err(|e| ConfigError::Overrides {
             origin: origin.to_string(),
             message: e.to_string(),
         })?;
         merge(&mut value, overrides);
         let config: SeaExplorerConfig =
-            serde_path_to_error::deserialize(value).map_err(|e| ConfigError::Parse {
+            serde_path_to_error::deserialize(value).map_err(|e| ConfigError::Overrides {
                 origin: origin.to_string(),
                 message: format!("{}: {}", e.path(), e.inner()),
             })?;
