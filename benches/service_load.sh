@@ -21,6 +21,8 @@ WORK=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$WORK"' EXIT
 "$BIN" data export-scenario "$WORK/currents.nc" --days 40 >/dev/null
 export GLIDEPATH_ADMIN_TOKEN=gp_load_benchmark_admin_token
+# The server reads registered datasets only from its data directories.
+export GLIDEPATH_DATASET_DIRS="[\"$WORK\"]"
 export GLIDEPATH_TOKEN=$GLIDEPATH_ADMIN_TOKEN
 PG_ADMIN=${GLIDEPATH_TEST_POSTGRES_URL:-$(.ci/start-postgres /var/tmp/glidepath-bench-pg 55434)}
 
