@@ -585,10 +585,6 @@ fn plan_points(plan: &MissionPlan) -> Vec<glidepath::geo::GeoPoint> {
     points
 }
 
-fn extent_text(lon_min: f64, lon_max: f64, lat_min: f64, lat_max: f64) -> String {
-    format!("{lon_min:.3}..{lon_max:.3} °E, {lat_min:.3}..{lat_max:.3} °N")
-}
-
 fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<LoadedEnvironment> {
     use glidepath::env::netcdf::{Region, bathymetry as nc_bathymetry, currents, expand_paths};
     let sea = scenarios::ligurian_sea_for(plan);
@@ -597,7 +593,8 @@ fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<LoadedEnviro
     let mut notes = Vec::new();
     let mut file_currents = None;
     let points = plan_points(plan);
-    let plan_region = Region::around(&points, 0.0);
+    // What the data must cover: decided by the library's one coverage rule.
+    let plan_box = glidepath::geo::LonLatBox::around(&points);
     // Read a margin around the plan: the glider drifts, and interpolation needs neighbours.
     let read_region = Region::around(&points, 1.0);
     let start_s = plan.start_time.timestamp() as f64;
@@ -633,21 +630,9 @@ fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<LoadedEnviro
             let r = &loaded.report;
             // Coverage: the plan's area and start must be inside the data.
             let mut outside = Vec::new();
-            if let Some(p) = plan_region {
-                let inside_lon = |lon: f64| {
-                    let span = r.lon_max - r.lon_min;
-                    span >= 359.0 || (lon - r.lon_min).rem_euclid(360.0) <= span
-                };
-                if !(inside_lon(p.lon_min)
-                    && inside_lon(p.lon_max)
-                    && p.lat_min >= r.lat_min
-                    && p.lat_max <= r.lat_max)
-                {
-                    outside.push(format!(
-                        "the plan spans {} but the currents cover {}",
-                        extent_text(p.lon_min, p.lon_max, p.lat_min, p.lat_max),
-                        extent_text(r.lon_min, r.lon_max, r.lat_min, r.lat_max)
-                    ));
+            if let (Some(p), Some(data)) = (plan_box, r.extent()) {
+                if !data.covers(&p) {
+                    outside.push(format!("the plan spans {p} but the currents cover {data}"));
                 }
             }
             let first = field.time_axis().first();
@@ -711,22 +696,9 @@ fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<LoadedEnviro
                 read_region,
             )?;
             let report = nc_bathymetry::inspect_bathymetry(Path::new(file), Some(&found.name))?;
-            if let Some(p) = plan_region {
-                if p.lat_min < report.lat_min
-                    || p.lat_max > report.lat_max
-                    || (p.lon_min - report.lon_min).rem_euclid(360.0)
-                        > report.lon_max - report.lon_min
-                {
-                    bail!(
-                        "the plan spans {} but the bathymetry {file} covers {}",
-                        extent_text(p.lon_min, p.lon_max, p.lat_min, p.lat_max),
-                        extent_text(
-                            report.lon_min,
-                            report.lon_max,
-                            report.lat_min,
-                            report.lat_max
-                        )
-                    );
+            if let (Some(p), Some(data)) = (plan_box, report.extent()) {
+                if !data.covers(&p) {
+                    bail!("the plan spans {p} but the bathymetry {file} covers {data}");
                 }
             }
             Box::new(grid)

@@ -1,6 +1,12 @@
 //! Registered environment datasets (current forecasts, bathymetry) and their coverage.
+//!
+//! Which dataset covers a point is the library's rule ([`LonLatBox`]): SQL only narrows the
+//! candidates by kind, status, time and latitude, because a box across the antimeridian (its
+//! eastern edge west of its western one, or past 180 in rows stored before the edges were
+//! normalised) cannot be tested with two comparisons.
 
 use super::{Store, StoreError, with_pool};
+use crate::geo::{GeoPoint, LonLatBox};
 
 #[derive(Debug, Clone, sqlx::FromRow)]
 pub struct DatasetRow {
@@ -25,6 +31,23 @@ pub struct DatasetRow {
     pub status: String,
     pub error: Option<String>,
     pub created_at: String,
+}
+
+impl DatasetRow {
+    /// The box the dataset covers, once its file has been read.
+    pub fn extent(&self) -> Option<LonLatBox> {
+        LonLatBox::new(
+            self.lon_min_deg?,
+            self.lon_max_deg?,
+            self.lat_min_deg?,
+            self.lat_max_deg?,
+        )
+    }
+
+    /// True when the dataset's box holds the point (false before its file has been read).
+    pub fn covers(&self, point: GeoPoint) -> bool {
+        self.extent().is_some_and(|b| b.contains(point))
+    }
 }
 
 const COLUMNS: &str = "id, kind, name, source, local_path, east_var, north_var, variable, valid_from_s, valid_to_s, lat_min_deg, lat_max_deg, lon_min_deg, lon_max_deg, status, error, created_at";
@@ -64,14 +87,15 @@ impl Store {
         lat_deg: f64,
         lon_deg: f64,
     ) -> Result<Option<DatasetRow>, StoreError> {
-        let row = with_pool!(self, p => sqlx::query_as::<_, DatasetRow>(&format!(
+        let candidates = with_pool!(self, p => sqlx::query_as::<_, DatasetRow>(&format!(
             "SELECT {COLUMNS} FROM datasets WHERE kind = $1 AND status = 'ready' \
              AND (valid_from_s IS NULL OR valid_from_s <= $2) AND (valid_to_s IS NULL OR valid_to_s >= $2) \
-             AND lat_min_deg <= $3 AND lat_max_deg >= $3 AND lon_min_deg <= $4 AND lon_max_deg >= $4 \
-             ORDER BY created_at DESC, id DESC LIMIT 1"
+             AND lat_min_deg <= $3 AND lat_max_deg >= $3 \
+             ORDER BY created_at DESC, id DESC"
         ))
-        .bind(kind).bind(time_s).bind(lat_deg).bind(lon_deg).fetch_optional(p).await)?;
-        Ok(row)
+        .bind(kind).bind(time_s).bind(lat_deg).fetch_all(p).await)?;
+        let point = GeoPoint::new(lat_deg, lon_deg);
+        Ok(candidates.into_iter().find(|d| d.covers(point)))
     }
 
     /// Marks a dataset ready with where it is and what it covers.

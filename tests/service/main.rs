@@ -11,6 +11,7 @@ mod harness;
 
 mod api;
 mod auth;
+mod coverage;
 mod internal_model;
 mod jobs;
 mod msn_missions;

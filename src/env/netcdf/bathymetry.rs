@@ -164,6 +164,8 @@ pub(crate) fn find_bathymetry_variable(
 pub struct BathymetryReport {
     pub file: String,
     pub variable: FoundBathymetry,
+    /// Western and eastern edges in −180..180 (the eastern one west of the western one across
+    /// the antimeridian): read them with [`BathymetryReport::extent`].
     pub lon_min: f64,
     pub lon_max: f64,
     pub lat_min: f64,
@@ -182,6 +184,13 @@ pub struct BathymetryReport {
     pub missing_cells: usize,
     pub packing: Option<String>,
     pub fill_value: Option<f64>,
+}
+
+impl BathymetryReport {
+    /// The box the grid covers (`None` only for a report with no finite edges).
+    pub fn extent(&self) -> Option<crate::geo::LonLatBox> {
+        crate::geo::LonLatBox::new(self.lon_min, self.lon_max, self.lat_min, self.lat_max)
+    }
 }
 
 struct Layout {

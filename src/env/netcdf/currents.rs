@@ -3,7 +3,7 @@
 
 use super::{
     AxisRole, NetcdfError, Region, Source, attr_f64, attr_string, axis_role, content, index_range,
-    into_turn, lon_extent, read_axis, read_time_axis, regular_step,
+    into_turn, lon_extent, normalised_lon_edges, read_axis, read_time_axis, regular_step,
 };
 use crate::env::grid::{Axis, GridCurrentField};
 use netcdf_reader::types::{NcSliceInfo, NcSliceInfoElem, NcVariable};
@@ -296,6 +296,8 @@ pub struct CurrentsReport {
     pub north: FoundVariable,
     /// Dimension order of the components in the file.
     pub dimensions: Vec<String>,
+    /// Western and eastern edges in −180..180 (the eastern one west of the western one across
+    /// the antimeridian): read them with [`CurrentsReport::extent`].
     pub lon_min: f64,
     pub lon_max: f64,
     pub lat_min: f64,
@@ -326,6 +328,13 @@ pub struct CurrentsReport {
     /// Whether a simulation can run on it, and if not why.
     pub usable: bool,
     pub notes: Vec<String>,
+}
+
+impl CurrentsReport {
+    /// The box the data cover (`None` only for a report with no finite edges).
+    pub fn extent(&self) -> Option<crate::geo::LonLatBox> {
+        crate::geo::LonLatBox::new(self.lon_min, self.lon_max, self.lat_min, self.lat_max)
+    }
 }
 
 fn rfc3339(t: f64) -> String {
@@ -483,7 +492,7 @@ fn report(
         lon_extent(&g.lon)
     } else {
         let r = super::Region::around(&outline, 0.0).expect("an outline has points");
-        (r.lon_min, r.lon_max)
+        normalised_lon_edges(r.lon_min, r.lon_max)
     };
     let (geo_lat_min, geo_lat_max) = if outline.is_empty() {
         (

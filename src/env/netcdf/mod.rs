@@ -516,15 +516,20 @@ pub(crate) fn into_turn(lon: f64, first: f64) -> f64 {
     first + (lon - first).rem_euclid(360.0)
 }
 
-/// Longitudes in −180..180 (for reports): the extent of an axis in file units.
+/// The western and eastern edges of a longitude axis in file units (any turn), both in
+/// −180..180: the eastern edge is west of the western one for an axis across the antimeridian,
+/// and (−180, 180) is the whole circle. [`crate::geo::LonLatBox::new`] reads them back.
 pub(crate) fn lon_extent(values: &[f64]) -> (f64, f64) {
     let min = values.iter().cloned().fold(f64::INFINITY, f64::min);
     let max = values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    if max - min >= 359.0 {
-        (-180.0, 180.0)
-    } else {
-        let a = crate::geo::wrap_lon_deg(min);
-        (a, a + (max - min))
+    normalised_lon_edges(min, max)
+}
+
+/// `lon_west..lon_east` (eastwards, any turn) as edges in −180..180, as [`lon_extent`] gives.
+pub(crate) fn normalised_lon_edges(lon_west: f64, lon_east: f64) -> (f64, f64) {
+    match crate::geo::LonLatBox::new(lon_west, lon_east, 0.0, 0.0) {
+        Some(b) => (b.lon_west_deg(), b.lon_east_deg()),
+        None => (lon_west, lon_east),
     }
 }
 
@@ -614,6 +619,23 @@ mod tests {
         for (g, w) in got.iter().zip([6.0, 9.7, 41.5, 44.0]) {
             assert!((g - w).abs() < 1e-9, "{got:?}");
         }
+    }
+
+    #[test]
+    fn axis_extents_are_in_minus_180_to_180_and_may_cross_the_antimeridian() {
+        // A grid stored 170..190 runs from 170 °E to 170 °W.
+        assert_eq!(
+            lon_extent(&[170.0, 175.0, 180.0, 185.0, 190.0]),
+            (170.0, -170.0)
+        );
+        // Stored 0..360 west of Greenwich and across it.
+        assert_eq!(lon_extent(&[340.0, 350.0, 355.0]), (-20.0, -5.0));
+        assert_eq!(lon_extent(&[350.0, 360.0, 370.0]), (-10.0, 10.0));
+        // The whole circle, whichever turn it is stored in.
+        assert_eq!(
+            lon_extent(&[0.0, 90.0, 180.0, 270.0, 359.5]),
+            (-180.0, 180.0)
+        );
     }
 
     #[test]

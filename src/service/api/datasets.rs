@@ -179,12 +179,7 @@ pub async fn queue_replans(
         let Some(fix) = f.model.last_fix else {
             continue;
         };
-        let inside = |lo: Option<f64>, hi: Option<f64>, v: f64| {
-            lo.is_none_or(|lo| lo <= v) && hi.is_none_or(|hi| hi >= v)
-        };
-        if inside(d.lat_min_deg, d.lat_max_deg, fix.position.lat_deg)
-            && inside(d.lon_min_deg, d.lon_max_deg, fix.position.lon_deg)
-        {
+        if d.covers(fix.position) {
             let payload =
                 serde_json::json!({"mission_id": m.id, "reason": reason, "dataset_id": d.id});
             jobs.push(
