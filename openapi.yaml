@@ -1423,6 +1423,13 @@ components:
             description: The forecast with the new plan (for a mission being flown).
         mission:
           $ref: '#/components/schemas/MissionView'
+        unchecked_waypoints:
+          type: array
+          items:
+            type: string
+          description: |-
+            Waypoints of the amended plan that no bathymetry dataset covers, so that were not
+            checked against the seabed (land, too shallow), as `waypoints[i] (name)`.
     Assignment:
       type: object
       required:

@@ -8,7 +8,8 @@
 //! - [`dive`]: one surfacing-to-surfacing cycle.
 //! - [`mission`]: plans, the resumable mission state, the mission loop, fleets, metrics.
 //! - [`report`]: CSV, JSON and GeoJSON outputs and the text tables.
-//! - [`geo`]: WGS84 geodesy.
+//! - [`geo`]: WGS84 geodesy and the longitude/latitude boxes datasets cover.
+//! - [`names`]: the rule for names people give things.
 //!
 //! Everything below [`report`] is pure: no files, no clock, randomness only from the plan's seed.
 
@@ -17,6 +18,7 @@ pub mod env;
 pub mod geo;
 pub mod io;
 pub mod mission;
+pub mod names;
 pub mod report;
 pub mod scenarios;
 pub mod service;

@@ -725,47 +725,6 @@ fn parse_step(spec: &str) -> Result<TimeStep> {
     Ok(step)
 }
 
-/// Checks waypoints against the seabed before flying: a waypoint on land or in water too
-/// shallow to fly its segment's profile is refused.
-fn check_waypoints(
-    resolved: &ResolvedPlan,
-    bathymetry: &dyn Bathymetry,
-    origin: &str,
-) -> Result<()> {
-    for seg in &resolved.segments {
-        let profile = &resolved.cycle_plans[seg.navigation];
-        for &i in &[seg.from, seg.to] {
-            let (p, _) = resolved.waypoints[i];
-            if let Some(depth) = bathymetry.seabed_depth_m(p) {
-                let name = &resolved.waypoint_names[i];
-                // The launch position, when a segment flies from it, is resolved as a waypoint
-                // after the plan's own (the name is reserved for it).
-                let what = if name == glidepath::mission::plan::START_WAYPOINT {
-                    "start (the launch position)".to_string()
-                } else {
-                    format!("waypoints[{i}] ({name})")
-                };
-                if depth <= 0.0 {
-                    bail!(
-                        "{origin}: {what} at ({:.4}, {:.4}) is on land ({:.0} m above sea level in {})",
-                        p.lat_deg,
-                        p.lon_deg,
-                        -depth,
-                        bathymetry.describe()
-                    );
-                }
-                if depth < profile.z_surface_m + profile.altimeter_safety_m {
-                    bail!(
-                        "{origin}: {what} is in {depth:.0} m of water, shallower than the profile's surfacing depth plus altimeter safety ({:.0} m)",
-                        profile.z_surface_m + profile.altimeter_safety_m
-                    );
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
 /// Simulates a plan and prints (or writes) the results; `plan_notes` are what reading the plan
 /// file had to say (a `.msn`'s settings not applied), printed with the summary.
 fn simulate(
@@ -780,7 +739,12 @@ fn simulate(
     let vehicle = load_vehicle(opts.env.vehicle.as_deref())?;
     let resolved = plan.validate(&vehicle, origin)?;
     let env = load_environment(&opts.env, &plan)?;
-    check_waypoints(&resolved, env.bathymetry.as_ref(), origin)?;
+    // Waypoints outside the bathymetry are flown as over deep water (the run summary names it).
+    glidepath::mission::seabed::check_waypoints_against(
+        &resolved,
+        env.bathymetry.as_ref(),
+        origin,
+    )?;
     let mut steps: Vec<StepRecord> = Vec::new();
     let started = Instant::now();
     let result = if opts.out.is_some() {
@@ -920,7 +884,12 @@ fn compare(paths: &[PathBuf], env_opts: &EnvOptions, json: bool) -> Result<()> {
     for (label, plan, origin) in &plans {
         let resolved = plan.validate(&vehicle, origin)?;
         let env = load_environment(env_opts, plan)?;
-        check_waypoints(&resolved, env.bathymetry.as_ref(), origin)?;
+        // Waypoints outside the bathymetry are flown as over deep water (the run summary names it).
+        glidepath::mission::seabed::check_waypoints_against(
+            &resolved,
+            env.bathymetry.as_ref(),
+            origin,
+        )?;
         let r = run_mission(
             &resolved,
             &vehicle,

@@ -8,6 +8,7 @@
 //! environment and state give the same result, bit for bit.
 
 pub mod plan;
+pub mod seabed;
 
 pub use plan::{MissionPlan, PlanError, PlanFormat, ResolvedPlan};
 

@@ -60,6 +60,18 @@ pub struct MissionPlan {
 /// `from = "start"`, and no waypoint may be called so.
 pub const START_WAYPOINT: &str = "start";
 
+/// Launch years a plan may give: gliders have flown since the 1990s, and a plan for after 2100
+/// (or the year 1) is a typo or an attack, not a mission; the bound keeps every time the
+/// mission computes far inside what the date types hold.
+pub const START_YEARS: std::ops::RangeInclusive<i32> = 1990..=2100;
+
+/// The largest validation distance, m: a waypoint "hit" from 100 km away is no waypoint (the
+/// usual radius is 0.5 to 5 km), and distances beyond it overflow nothing but mean nothing.
+pub const MAX_VALIDATION_DISTANCE_M: f64 = 100_000.0;
+
+/// Longest name of a plan, characters (waypoint and profile names too).
+pub const MAX_PLAN_NAME_CHARS: usize = 200;
+
 fn default_charge() -> f64 {
     100.0
 }
@@ -764,6 +776,33 @@ impl MissionPlan {
         if self.waypoints.is_empty() {
             return Err(err("waypoints".into(), "the plan has no waypoints".into()));
         }
+        // Names follow the library's one rule (no control characters: they reach tables and logs).
+        let named = [("name".to_string(), Some(self.name.as_str()))]
+            .into_iter()
+            .chain(
+                self.waypoints
+                    .iter()
+                    .enumerate()
+                    .map(|(i, w)| (format!("waypoints[{i}].name"), w.name.as_deref())),
+            )
+            .chain(self.navigation_profiles.iter().enumerate().map(|(i, p)| {
+                (
+                    format!("navigation_profiles[{i}].name"),
+                    Some(p.name.as_str()),
+                )
+            }))
+            .chain(
+                self.payload_profiles
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| (format!("payload_profiles[{i}].name"), Some(p.name.as_str()))),
+            );
+        for (field, name) in named {
+            if let Some(name) = name {
+                crate::names::checked_name(name, MAX_PLAN_NAME_CHARS)
+                    .map_err(|e| err(field, e.message))?;
+            }
+        }
         let mut names: Vec<&str> = self
             .waypoints
             .iter()
@@ -795,12 +834,30 @@ impl MissionPlan {
                     ),
                 ));
             }
-            if !(w.validation_distance_m.is_finite() && w.validation_distance_m > 0.0) {
+            if !(w.validation_distance_m.is_finite()
+                && w.validation_distance_m > 0.0
+                && w.validation_distance_m <= MAX_VALIDATION_DISTANCE_M)
+            {
                 return Err(err(
                     format!("waypoints[{i}].validation_distance_m"),
                     format!(
-                        "must be a positive distance in metres, got {}",
+                        "must be a distance in metres in (0, {MAX_VALIDATION_DISTANCE_M}], got {}",
                         w.validation_distance_m
+                    ),
+                ));
+            }
+        }
+        {
+            use chrono::Datelike;
+            let year = self.start_time.year();
+            if !START_YEARS.contains(&year) {
+                return Err(err(
+                    "start_time".into(),
+                    format!(
+                        "{} is in the year {year}: a launch must be in {} to {}",
+                        self.start_time.to_rfc3339(),
+                        START_YEARS.start(),
+                        START_YEARS.end()
                     ),
                 ));
             }
@@ -1569,6 +1626,32 @@ mod tests {
         let mut broken = plan.clone();
         broken.segments[1] = segment(name("Calvi"), name("Nice"));
         assert_eq!(refused(&broken).field, "segments[1].from");
+    }
+
+    #[test]
+    fn launch_years_and_validation_distances_out_of_range_are_refused() {
+        for year in [1, 1989, 2101, 3000, 9999] {
+            let mut plan = to_calvi_from_launch();
+            plan.start_time = format!("{year:04}-03-01T06:00:00Z").parse().unwrap();
+            let e = refused(&plan);
+            assert_eq!(e.field, "start_time", "{year}: {e}");
+            assert!(e.message.contains(&format!("year {year}")), "{e}");
+        }
+        for year in [1990, 2100] {
+            let mut plan = to_calvi_from_launch();
+            plan.start_time = format!("{year}-03-01T06:00:00Z").parse().unwrap();
+            plan.validate(&SeaExplorer::default_config(), "test")
+                .unwrap();
+        }
+        for d in [1.8e19, 100_001.0, 0.0, -1.0, f64::NAN] {
+            let mut plan = to_calvi_from_launch();
+            plan.waypoints[0].validation_distance_m = d;
+            assert_eq!(
+                refused(&plan).field,
+                "waypoints[0].validation_distance_m",
+                "{d}"
+            );
+        }
     }
 
     #[test]

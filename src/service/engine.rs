@@ -310,6 +310,13 @@ pub fn resolve_plan(
     vehicle: &SeaExplorer,
 ) -> Result<(MissionPlan, ResolvedPlan), Problem> {
     let mut plan = plan.clone();
+    // The plan's own pack must be one even when the glider's replaces it: it is stored.
+    if crate::vehicle::Vehicle::battery_pack(vehicle, &plan.battery_pack).is_none() {
+        return Err(Problem::invalid(
+            "plan.battery_pack",
+            format!("unknown battery pack `{}`", plan.battery_pack),
+        ));
+    }
     if let Some(g) = glider {
         if let Some(pack) = &g.battery_pack {
             plan.battery_pack = pack.clone();
@@ -369,6 +376,25 @@ impl AppState {
             vehicle: Arc::new(vehicle),
             resolved: Arc::new(resolved),
         })
+    }
+
+    /// The seabed at `position` in the newest bathymetry dataset covering it (for checking
+    /// waypoints outside a forecast), or `None` where none does.
+    pub(crate) async fn sounding(
+        &self,
+        time_s: f64,
+        position: GeoPoint,
+    ) -> ApiResult<Option<crate::mission::seabed::Sounding>> {
+        let Some((row, loaded)) = self.dataset("bathymetry", time_s, position).await? else {
+            return Ok(None);
+        };
+        let (_, seabed) = environment(None, Some(&loaded));
+        Ok(seabed
+            .seabed_depth_m(position)
+            .map(|depth_m| crate::mission::seabed::Sounding {
+                depth_m,
+                source: format!("bathymetry dataset `{}`", row.name),
+            }))
     }
 
     /// The newest registered dataset of `kind` covering the point and time, loaded. A dataset

@@ -87,8 +87,12 @@ impl IntoResponse for Problem {
 
 impl From<crate::store::StoreError> for Problem {
     fn from(e: crate::store::StoreError) -> Self {
-        if let crate::store::StoreError::Conflict(detail) = e {
-            return Problem::conflict(detail);
+        match e {
+            crate::store::StoreError::Conflict(detail) => return Problem::conflict(detail),
+            crate::store::StoreError::Invalid { field, message } => {
+                return Problem::invalid(field, message);
+            }
+            _ => {}
         }
         tracing::error!(error = %e, "storage error");
         Problem::unavailable(format!("the database did not answer: {e}"))

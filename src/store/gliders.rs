@@ -22,6 +22,10 @@ const COLUMNS: &str =
 impl Store {
     /// `false` when the name is already taken.
     pub async fn insert_glider(&self, g: &GliderRow) -> Result<bool, StoreError> {
+        crate::names::checked_glider_name(&g.name).map_err(|e| StoreError::Invalid {
+            field: "name",
+            message: e.message,
+        })?;
         let n = with_pool!(self, p => sqlx::query(&format!(
             "INSERT INTO gliders ({COLUMNS}) VALUES ($1, $2, $3, $4, $5, $6, $7, $8) ON CONFLICT (name) DO NOTHING"
         ))

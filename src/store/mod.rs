@@ -36,6 +36,12 @@ pub enum StoreError {
     Corrupt { what: &'static str, detail: String },
     #[error("{0}")]
     Conflict(String),
+    /// A value the library's rules refuse (a name), caught here for callers that skipped them.
+    #[error("{field}: {message}")]
+    Invalid {
+        field: &'static str,
+        message: String,
+    },
     #[error("cannot create the database directory {path}: {detail}")]
     Directory { path: String, detail: String },
 }

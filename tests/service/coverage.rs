@@ -9,9 +9,13 @@ use netcdf_writer::{NcAttrValue, NcFileBuilder, NcWriteOptions};
 use serde_json::json;
 use std::path::Path;
 
-/// A flat 3000 m seabed on longitudes stored 170..190 (0..360 style, across the antimeridian).
-pub fn write_pacific_bathymetry(path: &Path, lon: &[f64], depth_m: f32) {
-    let lat = [-5.0, 0.0, 5.0];
+/// A GEBCO-like `elevation` grid (m, positive up) on these axes, from `elevation_m(lat, lon)`.
+pub fn write_bathymetry(
+    path: &Path,
+    lat: &[f64],
+    lon: &[f64],
+    elevation_m: impl Fn(f64, f64) -> f32,
+) {
     let mut b = NcFileBuilder::new();
     let dy = b.add_dimension("lat", lat.len() as u64).unwrap();
     let dx = b.add_dimension("lon", lon.len() as u64).unwrap();
@@ -19,20 +23,29 @@ pub fn write_pacific_bathymetry(path: &Path, lon: &[f64], depth_m: f32) {
     let y = b.add_variable::<f64>("lat", &[dy]).unwrap();
     b.add_variable_attribute(y, "units", s("degrees_north"))
         .unwrap();
-    b.write_variable(y, &lat).unwrap();
+    b.write_variable(y, lat).unwrap();
     let x = b.add_variable::<f64>("lon", &[dx]).unwrap();
     b.add_variable_attribute(x, "units", s("degrees_east"))
         .unwrap();
     b.write_variable(x, lon).unwrap();
     let v = b.add_variable::<f32>("elevation", &[dy, dx]).unwrap();
     b.add_variable_attribute(v, "units", s("m")).unwrap();
-    b.write_variable(v, &vec![-depth_m; lat.len() * lon.len()])
-        .unwrap();
+    let values: Vec<f32> = lat
+        .iter()
+        .flat_map(|&la| lon.iter().map(move |&lo| (la, lo)))
+        .map(|(la, lo)| elevation_m(la, lo))
+        .collect();
+    b.write_variable(v, &values).unwrap();
     b.write(
         std::fs::File::create(path).unwrap(),
         NcWriteOptions::default(),
     )
     .unwrap();
+}
+
+/// A flat 3000 m seabed about the equator on these longitudes.
+fn write_pacific_bathymetry(path: &Path, lon: &[f64]) {
+    write_bathymetry(path, &[-5.0, 0.0, 5.0], lon, |_, _| -3000.0);
 }
 
 /// The Nice–Calvi plan's profiles flown on the equator from 179.8 °W across the antimeridian.
@@ -70,10 +83,10 @@ on_both_databases!(
         let m = s.started_mission("SEA-PAC", &pacific_plan()).await;
         let dir = tempfile::tempdir().unwrap();
         let across = dir.path().join("pacific.nc");
-        write_pacific_bathymetry(&across, &[170.0, 175.0, 180.0, 185.0, 190.0], 3000.0);
+        write_pacific_bathymetry(&across, &[170.0, 175.0, 180.0, 185.0, 190.0]);
         // A grid on the other side of the Earth covers nothing of it.
         let greenwich = dir.path().join("greenwich.nc");
-        write_pacific_bathymetry(&greenwich, &[-10.0, 0.0, 10.0], 3000.0);
+        write_pacific_bathymetry(&greenwich, &[-10.0, 0.0, 10.0]);
         let g = s
             .ok_post(
                 ADMIN,

@@ -19,3 +19,4 @@ mod real_replay;
 mod resilience;
 mod review_findings;
 mod telemetry;
+mod validation;

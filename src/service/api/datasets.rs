@@ -211,12 +211,8 @@ pub async fn register(
             format!("`{}`: give `currents` or `bathymetry`", body.kind),
         ));
     }
-    if body.name.trim().is_empty() || body.name.len() > 200 {
-        return Err(Problem::invalid(
-            "name",
-            "a dataset needs a name of 1 to 200 characters",
-        ));
-    }
+    let name = crate::names::checked_name(&body.name, 200)
+        .map_err(|e| Problem::invalid("name", e.message))?;
     let valid_from_s = body
         .valid_from
         .as_deref()
@@ -253,7 +249,7 @@ pub async fn register(
     let mut row = DatasetRow {
         id: new_id(),
         kind: body.kind.clone(),
-        name: body.name.trim().to_string(),
+        name,
         source: source.clone(),
         local_path: None,
         east_var: body.east_var,

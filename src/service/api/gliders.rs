@@ -1,5 +1,6 @@
 //! `/v1/gliders`: registering a glider (model, pack, sensors, calibration overrides).
 
+use crate::names::{MAX_GLIDER_NAME_CHARS, checked_glider_name, checked_name};
 use crate::service::AppState;
 use crate::service::auth::Caller;
 use crate::service::engine::vehicle_for;
@@ -80,13 +81,13 @@ pub async fn register(
     JsonBody(body): JsonBody<NewGlider>,
 ) -> ApiResult<(StatusCode, Json<GliderView>)> {
     caller.require_admin()?;
-    let name = body.name.trim();
-    if name.is_empty() || name.len() > 100 {
-        return Err(Problem::invalid(
-            "name",
-            "a glider needs a name of 1 to 100 characters",
-        ));
-    }
+    let name = checked_glider_name(&body.name).map_err(|e| Problem::invalid("name", e.message))?;
+    let serial = body
+        .serial
+        .as_deref()
+        .map(|s| checked_name(s, MAX_GLIDER_NAME_CHARS))
+        .transpose()
+        .map_err(|e| Problem::invalid("serial", e.message))?;
     if !body.vehicle_model.eq_ignore_ascii_case("seaexplorer") {
         return Err(Problem::invalid(
             "vehicle_model",
@@ -106,8 +107,8 @@ pub async fn register(
     };
     let row = GliderRow {
         id: new_id(),
-        name: name.to_string(),
-        serial: body.serial,
+        name: name.clone(),
+        serial,
         vehicle_model: "seaexplorer".into(),
         battery_pack: body.battery_pack,
         sensors: to_json(&body.sensors),

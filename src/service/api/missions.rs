@@ -2,7 +2,9 @@
 //! life cycle (assign, start, pause, end), amendments that keep every previous version, and
 //! forecasts.
 
-use crate::mission::plan::{NavigationProfile, PayloadProfile, Segment, Waypoint, WaypointRef};
+use crate::mission::plan::{
+    MAX_PLAN_NAME_CHARS, NavigationProfile, PayloadProfile, Segment, Waypoint, WaypointRef,
+};
 use crate::mission::{MissionPlan, PlanFormat};
 use crate::service::AppState;
 use crate::service::auth::Caller;
@@ -154,6 +156,10 @@ pub struct AmendmentRequest {
 #[derive(Debug, Serialize, Deserialize, ToSchema)]
 pub struct AmendmentResult {
     pub mission: MissionView,
+    /// Waypoints of the amended plan that no bathymetry dataset covers, so that were not
+    /// checked against the seabed (land, too shallow), as `waypoints[i] (name)`.
+    #[serde(default)]
+    pub unchecked_waypoints: Vec<String>,
     /// The forecast with the new plan (for a mission being flown).
     pub forecast: Option<ForecastView>,
 }
@@ -393,10 +399,11 @@ pub async fn create(
         }
     };
     let now = crate::service::now_rfc3339();
-    let name = body.name.unwrap_or_else(|| plan.name.clone());
-    if name.len() > 200 {
-        return Err(Problem::invalid("name", "at most 200 characters"));
-    }
+    let name = crate::names::checked_name(
+        body.name.as_deref().unwrap_or(&plan.name),
+        MAX_PLAN_NAME_CHARS,
+    )
+    .map_err(|e| Problem::invalid("name", e.message))?;
     let row = MissionRow {
         id: new_id(),
         name,
@@ -789,7 +796,8 @@ pub async fn amend(
         .await?
         .map_or(0, |f| f.model.segment);
     let amended = apply_amendments(&ctx.plan, &body.operations, flown)?;
-    resolve_plan(&amended, ctx.glider.as_ref(), &ctx.vehicle)?;
+    let (_, resolved) = resolve_plan(&amended, ctx.glider.as_ref(), &ctx.vehicle)?;
+    let unchecked_waypoints = checked_against_seabed(&state, &resolved).await?;
     let record = serde_json::json!({
         "reason": body.reason,
         "operations": body.operations,
@@ -815,8 +823,30 @@ pub async fn amend(
     let m = find_mission(&state, &id).await?;
     Ok(Json(AmendmentResult {
         mission: mission_view(&state, m).await?,
+        unchecked_waypoints,
         forecast,
     }))
+}
+
+/// Checks an amended plan's waypoints against the bathymetry datasets covering each (the
+/// library's rule, as the CLI applies it); returns the waypoints none covers.
+async fn checked_against_seabed(
+    state: &AppState,
+    resolved: &crate::mission::ResolvedPlan,
+) -> ApiResult<Vec<String>> {
+    let now_s = chrono::Utc::now().timestamp() as f64;
+    let mut soundings = Vec::with_capacity(resolved.waypoints.len());
+    for &(position, _) in &resolved.waypoints {
+        soundings.push(state.sounding(now_s, position).await?);
+    }
+    let unchecked = crate::mission::seabed::check_waypoint_soundings(resolved, "plan", |i, _| {
+        soundings[i].clone()
+    })
+    .map_err(|e| Problem::invalid(&format!("plan.{}", e.field), e.message))?;
+    Ok(unchecked
+        .into_iter()
+        .map(|i| format!("waypoints[{i}] ({})", resolved.waypoint_names[i]))
+        .collect())
 }
 
 #[utoipa::path(get, path = "/v1/missions/{id}/plans", tag = "missions", security(("bearer" = [])),

@@ -119,9 +119,8 @@ pub async fn create(
     let label = body
         .label
         .unwrap_or_else(|| format!("{} token", body.role.as_str()));
-    if label.len() > 200 {
-        return Err(Problem::invalid("label", "at most 200 characters"));
-    }
+    let label = crate::names::checked_name(&label, 200)
+        .map_err(|e| Problem::invalid("label", e.message))?;
     let created = create_token(&state, body.role, body.glider.as_deref(), &label).await?;
     Ok((StatusCode::CREATED, Json(created)))
 }

@@ -21,6 +21,14 @@ use serde::{Deserialize, Serialize};
 /// The configuration shipped with glidepath (`config/seaexplorer.toml`).
 pub const DEFAULT_CONFIG_TOML: &str = include_str!("../../../config/seaexplorer.toml");
 
+/// A glider's mass in air, kg, is in (0, this): SeaExplorers weigh about 60 kg and the heaviest
+/// gliders a few hundred; a tonne is a typo (or an attack), never a glider.
+pub const MAX_MASS_IN_AIR_KG: f64 = 1000.0;
+
+/// Every electrical draw, W, is below this: the pump, the largest, draws tens of watts, and a
+/// glider's whole battery would not feed one kilowatt for a day.
+pub const MAX_POWER_W: f64 = 1000.0;
+
 /// General description of the vehicle (informative; the models below carry the numbers).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -201,6 +209,20 @@ impl SeaExplorerConfig {
             }
         }
         positive("vehicle.depth_rating_m", self.vehicle.depth_rating_m)?;
+        let mass = self.vehicle.mass_in_air_kg;
+        if !(mass.is_finite() && mass > 0.0 && mass < MAX_MASS_IN_AIR_KG) {
+            return Err(format!(
+                "'vehicle.mass_in_air_kg' must be in (0, {MAX_MASS_IN_AIR_KG}) kg, got {mass}"
+            ));
+        }
+        let power = |name: &str, v: f64| {
+            non_negative(name, v)?;
+            if v < MAX_POWER_W {
+                Ok(())
+            } else {
+                Err(format!("'{name}' must be below {MAX_POWER_W} W, got {v}"))
+            }
+        };
         positive("heading.turning_radius_m", self.heading.turning_radius_m)?;
         non_negative("heading.deadband_deg", self.heading.deadband_deg)?;
         let p = &self.power;
@@ -208,14 +230,19 @@ impl SeaExplorerConfig {
             ("power.hotel_w", p.hotel_w),
             ("power.valve_w", p.valve_w),
             ("power.pump_at_surface_w", p.pump_at_surface_w),
-            ("power.pump_per_depth_w_per_m", p.pump_per_depth_w_per_m),
             ("power.moving_mass_w", p.moving_mass_w),
             ("power.roll_w", p.roll_w),
             ("power.altimeter_w", p.altimeter_w),
             ("power.gps_iridium_w", p.gps_iridium_w),
         ] {
-            non_negative(name, v)?;
+            power(name, v)?;
         }
+        // The pump at the depth rating is a power like the others.
+        non_negative("power.pump_per_depth_w_per_m", p.pump_per_depth_w_per_m)?;
+        power(
+            "power.pump_per_depth_w_per_m × vehicle.depth_rating_m",
+            p.pump_at_surface_w + p.pump_per_depth_w_per_m * self.vehicle.depth_rating_m,
+        )?;
         match &self.hydrodynamics {
             Hydrodynamics::SteadyGlide(m) => {
                 positive("hydrodynamics.water_density_kg_m3", m.water_density_kg_m3)?;
@@ -272,7 +299,7 @@ impl SeaExplorerConfig {
             }
         }
         for sensor in &self.sensors {
-            non_negative(&format!("sensor '{}' power_w", sensor.name), sensor.power_w)?;
+            power(&format!("sensor '{}' power_w", sensor.name), sensor.power_w)?;
         }
         let mut names: Vec<String> = self
             .sensors
@@ -462,6 +489,47 @@ mod tests {
         for p in g.battery_packs() {
             assert!(!p.source.is_empty(), "pack {} has no source", p.name);
         }
+    }
+
+    #[test]
+    fn impossible_masses_and_powers_are_refused_naming_the_field() {
+        let base = SeaExplorer::default_config();
+        for (overrides, field) in [
+            (
+                serde_json::json!({"vehicle": {"mass_in_air_kg": -5.0}}),
+                "vehicle.mass_in_air_kg",
+            ),
+            (
+                serde_json::json!({"vehicle": {"mass_in_air_kg": 0.0}}),
+                "vehicle.mass_in_air_kg",
+            ),
+            (
+                serde_json::json!({"vehicle": {"mass_in_air_kg": 1e6}}),
+                "vehicle.mass_in_air_kg",
+            ),
+            (
+                serde_json::json!({"power": {"hotel_w": 1e308}}),
+                "power.hotel_w",
+            ),
+            (
+                serde_json::json!({"power": {"gps_iridium_w": 1000.0}}),
+                "power.gps_iridium_w",
+            ),
+            (
+                serde_json::json!({"power": {"pump_per_depth_w_per_m": 2.0}}),
+                "pump_per_depth_w_per_m",
+            ),
+        ] {
+            let e = base
+                .config()
+                .with_overrides(&overrides, "test")
+                .expect_err(&overrides.to_string())
+                .to_string();
+            assert!(e.contains(field), "{overrides}: {e}");
+        }
+        let fine =
+            serde_json::json!({"vehicle": {"mass_in_air_kg": 62.5}, "power": {"hotel_w": 0.6}});
+        base.config().with_overrides(&fine, "test").unwrap();
     }
 
     #[test]
