@@ -605,10 +605,6 @@ fn plan_points(plan: &MissionPlan) -> Vec<glidepath::geo::GeoPoint> {
     points
 }
 
-fn extent_text(lon_min: f64, lon_max: f64, lat_min: f64, lat_max: f64) -> String {
-    format!("{lon_min:.3}..{lon_max:.3} °E, {lat_min:.3}..{lat_max:.3} °N")
-}
-
 fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<LoadedEnvironment> {
     use glidepath::env::netcdf::{Region, bathymetry as nc_bathymetry, currents, expand_paths};
     let sea = scenarios::ligurian_sea_for(plan);
@@ -617,7 +613,8 @@ fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<LoadedEnviro
     let mut notes = Vec::new();
     let mut file_currents = None;
     let points = plan_points(plan);
-    let plan_region = Region::around(&points, 0.0);
+    // What the data must cover: decided by the library's one coverage rule.
+    let plan_box = glidepath::geo::LonLatBox::around(&points);
     // Read a margin around the plan: the glider drifts, and interpolation needs neighbours.
     let read_region = Region::around(&points, 1.0);
     let start_s = plan.start_time.timestamp() as f64;
@@ -653,21 +650,9 @@ fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<LoadedEnviro
             let r = &loaded.report;
             // Coverage: the plan's area and start must be inside the data.
             let mut outside = Vec::new();
-            if let Some(p) = plan_region {
-                let inside_lon = |lon: f64| {
-                    let span = r.lon_max - r.lon_min;
-                    span >= 359.0 || (lon - r.lon_min).rem_euclid(360.0) <= span
-                };
-                if !(inside_lon(p.lon_min)
-                    && inside_lon(p.lon_max)
-                    && p.lat_min >= r.lat_min
-                    && p.lat_max <= r.lat_max)
-                {
-                    outside.push(format!(
-                        "the plan spans {} but the currents cover {}",
-                        extent_text(p.lon_min, p.lon_max, p.lat_min, p.lat_max),
-                        extent_text(r.lon_min, r.lon_max, r.lat_min, r.lat_max)
-                    ));
+            if let (Some(p), Some(data)) = (plan_box, r.extent()) {
+                if !data.covers(&p) {
+                    outside.push(format!("the plan spans {p} but the currents cover {data}"));
                 }
             }
             let first = field.time_axis().first();
@@ -731,22 +716,9 @@ fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<LoadedEnviro
                 read_region,
             )?;
             let report = nc_bathymetry::inspect_bathymetry(Path::new(file), Some(&found.name))?;
-            if let Some(p) = plan_region {
-                if p.lat_min < report.lat_min
-                    || p.lat_max > report.lat_max
-                    || (p.lon_min - report.lon_min).rem_euclid(360.0)
-                        > report.lon_max - report.lon_min
-                {
-                    bail!(
-                        "the plan spans {} but the bathymetry {file} covers {}",
-                        extent_text(p.lon_min, p.lon_max, p.lat_min, p.lat_max),
-                        extent_text(
-                            report.lon_min,
-                            report.lon_max,
-                            report.lat_min,
-                            report.lat_max
-                        )
-                    );
+            if let (Some(p), Some(data)) = (plan_box, report.extent()) {
+                if !data.covers(&p) {
+                    bail!("the plan spans {p} but the bathymetry {file} covers {data}");
                 }
             }
             Box::new(grid)
@@ -773,47 +745,6 @@ fn parse_step(spec: &str) -> Result<TimeStep> {
     Ok(step)
 }
 
-/// Checks waypoints against the seabed before flying: a waypoint on land or in water too
-/// shallow to fly its segment's profile is refused.
-fn check_waypoints(
-    resolved: &ResolvedPlan,
-    bathymetry: &dyn Bathymetry,
-    origin: &str,
-) -> Result<()> {
-    for seg in &resolved.segments {
-        let profile = &resolved.cycle_plans[seg.navigation];
-        for &i in &[seg.from, seg.to] {
-            let (p, _) = resolved.waypoints[i];
-            if let Some(depth) = bathymetry.seabed_depth_m(p) {
-                let name = &resolved.waypoint_names[i];
-                // The launch position, when a segment flies from it, is resolved as a waypoint
-                // after the plan's own (the name is reserved for it).
-                let what = if name == glidepath::mission::plan::START_WAYPOINT {
-                    "start (the launch position)".to_string()
-                } else {
-                    format!("waypoints[{i}] ({name})")
-                };
-                if depth <= 0.0 {
-                    bail!(
-                        "{origin}: {what} at ({:.4}, {:.4}) is on land ({:.0} m above sea level in {})",
-                        p.lat_deg,
-                        p.lon_deg,
-                        -depth,
-                        bathymetry.describe()
-                    );
-                }
-                if depth < profile.z_surface_m + profile.altimeter_safety_m {
-                    bail!(
-                        "{origin}: {what} is in {depth:.0} m of water, shallower than the profile's surfacing depth plus altimeter safety ({:.0} m)",
-                        profile.z_surface_m + profile.altimeter_safety_m
-                    );
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
 /// Simulates a plan and prints (or writes) the results; `plan_notes` are what reading the plan
 /// file had to say (a `.msn`'s settings not applied), printed with the summary; `files` are the
 /// files read before (the plan, a payload configuration), recorded with the run.
@@ -830,7 +761,12 @@ fn simulate(
     let vehicle = load_vehicle(opts.env.vehicle.as_deref())?;
     let resolved = plan.validate(&vehicle, origin)?;
     let env = load_environment(&opts.env, &plan)?;
-    check_waypoints(&resolved, env.bathymetry.as_ref(), origin)?;
+    // Waypoints outside the bathymetry are flown as over deep water (the run summary names it).
+    glidepath::mission::seabed::check_waypoints_against(
+        &resolved,
+        env.bathymetry.as_ref(),
+        origin,
+    )?;
     let provenance = run_provenance(opts, files)?;
     let mut plan_notes = plan_notes.to_vec();
     let start = match &opts.resume {
@@ -981,7 +917,12 @@ fn compare(paths: &[PathBuf], env_opts: &EnvOptions, json: bool) -> Result<()> {
     for (label, plan, origin) in &plans {
         let resolved = plan.validate(&vehicle, origin)?;
         let env = load_environment(env_opts, plan)?;
-        check_waypoints(&resolved, env.bathymetry.as_ref(), origin)?;
+        // Waypoints outside the bathymetry are flown as over deep water (the run summary names it).
+        glidepath::mission::seabed::check_waypoints_against(
+            &resolved,
+            env.bathymetry.as_ref(),
+            origin,
+        )?;
         let r = run_mission(
             &resolved,
             &vehicle,

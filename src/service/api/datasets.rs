@@ -184,12 +184,7 @@ pub async fn queue_replans(
         let Some(fix) = f.model.last_fix else {
             continue;
         };
-        let inside = |lo: Option<f64>, hi: Option<f64>, v: f64| {
-            lo.is_none_or(|lo| lo <= v) && hi.is_none_or(|hi| hi >= v)
-        };
-        if inside(d.lat_min_deg, d.lat_max_deg, fix.position.lat_deg)
-            && inside(d.lon_min_deg, d.lon_max_deg, fix.position.lon_deg)
-        {
+        if d.covers(fix.position) {
             let payload =
                 serde_json::json!({"mission_id": m.id, "reason": reason, "dataset_id": d.id});
             jobs.push(
@@ -221,12 +216,8 @@ pub async fn register(
             format!("`{}`: give `currents` or `bathymetry`", body.kind),
         ));
     }
-    if body.name.trim().is_empty() || body.name.len() > 200 {
-        return Err(Problem::invalid(
-            "name",
-            "a dataset needs a name of 1 to 200 characters",
-        ));
-    }
+    let name = crate::names::checked_name(&body.name, 200)
+        .map_err(|e| Problem::invalid("name", e.message))?;
     let valid_from_s = body
         .valid_from
         .as_deref()
@@ -272,7 +263,7 @@ pub async fn register(
     let mut row = DatasetRow {
         id: new_id(),
         kind: body.kind.clone(),
-        name: body.name.trim().to_string(),
+        name,
         source: source.clone(),
         local_path: None,
         east_var: body.east_var,
