@@ -2,22 +2,15 @@
 //! glidepath's loaders, checked against values computed independently with Python netCDF4
 //! 1.7.5 (libnetcdf 4.10.1) and cross-checked with h5py / scipy. Each expected value carries the
 //! exact call that produced it (`path` is the file). Without the shared data the tests say so
-//! and pass.
+//! and pass, except under `CI=true`, where a skip fails.
+
+mod common;
 
 use glidepath::env::netcdf::{bathymetry, currents};
-use glidepath::io::shared_data_dir;
 use std::path::PathBuf;
 
 fn data(rel: &str) -> Option<PathBuf> {
-    match shared_data_dir() {
-        Some(d) => Some(d.join(rel)),
-        None => {
-            eprintln!(
-                "SKIPPED: no shared data directory (../shared/data or $GLIDEPATH_SHARED_DATA)"
-            );
-            None
-        }
-    }
+    common::shared_data_or_skip("the checks of real NetCDF files").map(|d| d.join(rel))
 }
 
 /// Expected value at a node: Some(f32 bits) or None for a masked cell.

@@ -4,7 +4,6 @@
 use glidepath::dive::StepRecord;
 use glidepath::env::netcdf::{Region, bathymetry};
 use glidepath::env::{Bathymetry, Environment};
-use glidepath::io::shared_data_dir;
 use glidepath::mission::{MissionState, StopReason, run_mission};
 use glidepath::scenarios;
 use glidepath::vehicle::Phase;
@@ -14,11 +13,7 @@ mod common;
 use common::glidepath;
 
 fn data() -> Option<std::path::PathBuf> {
-    let d = shared_data_dir();
-    if d.is_none() {
-        eprintln!("SKIPPED: no shared data directory (../shared/data or $GLIDEPATH_SHARED_DATA)");
-    }
-    d
+    common::shared_data_or_skip("the simulations on real NetCDF files")
 }
 
 #[test]

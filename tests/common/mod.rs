@@ -111,3 +111,21 @@ pub fn glidepath(args: &[&str]) -> (bool, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// The shared data directory (`../shared/data` or `$GLIDEPATH_SHARED_DATA`), or `None` after
+/// printing that `what` was skipped. Under `CI=true` a skip fails: CI must run the real-data
+/// checks.
+pub fn shared_data_or_skip(what: &str) -> Option<std::path::PathBuf> {
+    let dir = glidepath::io::shared_data_dir();
+    if dir.is_none() {
+        let message = format!(
+            "no shared data directory (../shared/data or $GLIDEPATH_SHARED_DATA); {what} not run"
+        );
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true, so a skipped test fails: {message}"
+        );
+        eprintln!("SKIPPED: {message}");
+    }
+    dir
+}

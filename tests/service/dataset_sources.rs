@@ -258,8 +258,21 @@ on_both_databases!(
             "{error}"
         );
 
-        // Each failure is the job's error too.
-        let jobs = s.ok_get(ADMIN, "/v1/jobs?kind=fetch").await;
+        // Each failure is the job's error too (the worker marks the dataset, then its job).
+        let waited = std::time::Instant::now();
+        let jobs = loop {
+            let jobs = s.ok_get(ADMIN, "/v1/jobs?kind=fetch").await;
+            let failed = jobs
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|j| j["state"] == "failed")
+                .count();
+            if failed >= 3 || waited.elapsed().as_secs() > 30 {
+                break jobs;
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        };
         let failed: Vec<&Value> = jobs
             .as_array()
             .unwrap()

@@ -212,6 +212,42 @@ on_both_databases!(
 );
 
 on_both_databases!(
+    the_schedule_fires_once_per_period_whichever_server_asks,
+    |db: TestDb| async move {
+        // Two servers sharing the database, asking at given times: no clock, no sleeping.
+        let a = glidepath::store::Store::open(&db.url).await.unwrap();
+        let b = glidepath::store::Store::open(&db.url).await.unwrap();
+        let claims = [
+            // The first ask sets the schedule one period ahead.
+            (&a, 1000.0, false),
+            (&b, 1005.0, false),
+            (&b, 1010.0, true),
+            (&a, 1010.0, false),
+            (&a, 1019.9, false),
+            (&a, 1020.0, true),
+            (&b, 1020.0, false),
+            // After a long silence the schedule fires once, not once per missed period.
+            (&b, 1100.0, true),
+            (&a, 1100.0, false),
+            (&a, 1105.0, false),
+            (&a, 1110.0, true),
+        ];
+        for (k, (store, now_s, fires)) in claims.iter().enumerate() {
+            assert_eq!(
+                store
+                    .claim_schedule("replan-all", *now_s, 10.0)
+                    .await
+                    .unwrap(),
+                *fires,
+                "claim {k} at {now_s}"
+            );
+        }
+        a.close().await;
+        b.close().await;
+    }
+);
+
+on_both_databases!(
     the_periodic_replan_runs_on_its_schedule,
     |db: TestDb| async move {
         let config = glidepath::service::ServiceConfig {
@@ -224,18 +260,21 @@ on_both_databases!(
         let mission = a
             .started_mission("SEA-TICK", &scenarios::nice_calvi())
             .await;
-        tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
+        // How many periods pass depends on the machine's load; that each fires once is the
+        // deterministic test above. Here: the servers' workers run the schedule at all.
+        let store = glidepath::store::Store::open(&db.url).await.unwrap();
+        let waited = std::time::Instant::now();
+        while store.jobs(Some("replan")).await.unwrap().len() < 2 {
+            assert!(
+                waited.elapsed().as_secs() < 60,
+                "no second periodic replan in 60 s with a 0.3 s period"
+            );
+            tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        }
         a.stop().await;
         b.stop().await;
         tokio::time::sleep(std::time::Duration::from_millis(100)).await;
-        let store = glidepath::store::Store::open(&db.url).await.unwrap();
         let jobs = store.jobs(Some("replan")).await.unwrap();
-        // About five periods in 1.5 s whichever server saw them first; never one per server.
-        assert!(
-            (2..=7).contains(&jobs.len()),
-            "{} periodic jobs",
-            jobs.len()
-        );
         let forecasts = store.forecasts(&mission).await.unwrap();
         let replans = forecasts.iter().filter(|f| f.trigger == "replan").count();
         let done = jobs.iter().filter(|j| j.state == "done").count();

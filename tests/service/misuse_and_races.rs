@@ -1,4 +1,6 @@
-//! Reports and requests a review found to break things: each is now refused or handled.
+//! A mission holds up against misuse and races: hostile reports cannot poison it, racing starts
+//! fly one mission per glider, a dataset whose file is gone is passed over, a waypoint flown
+//! twice gets its own arrivals, and a revoked admin token in the environment is refused.
 
 use crate::harness::*;
 use crate::on_both_databases;

@@ -1,6 +1,6 @@
-//! Edge cases found in review: limits inside a cycle, a battery already low, waypoints crossed
-//! within a step, a seabed rising under a blind glider, multi-yo dives over shallow water,
-//! and hostile plan values.
+//! The mission loop at its limits: a duration that ends inside a cycle, a battery already low
+//! or emptying underwater, waypoints crossed within a step, a seabed rising under a blind
+//! glider, multi-yo dives over shallow water, hostile plan values, and steps near a pole.
 
 mod common;
 
