@@ -143,7 +143,7 @@ fn cross_current_with_compensation_matches_the_uniform_current_oracle() {
     let hit = &r.final_state.waypoints_hit[0];
     let travel_s = hit.time_s - plan.start_time_s;
 
-    // MODELS.md §4: constant heading is time-optimal in a uniform current;
+    // docs/models.md §4: constant heading is time-optimal in a uniform current;
     // 1/T = [d·w + sqrt((d·w)² + |d|² (V² − |w|²))] / |d|², with V the cycle-mean speed through
     // water (transitions and surface time included, as the current acts throughout).
     let (cycle_m, cycle_s) = cycle_geometry(&plan);

@@ -1,5 +1,5 @@
 //! Another vehicle plugs into the same dive and mission levels by implementing `Vehicle` alone:
-//! here a Slocum-like winged glider with the public Slocum flight coefficients (MODELS.md §1).
+//! here a Slocum-like winged glider with the public Slocum flight coefficients (docs/models.md §1).
 
 use glidepath::dive::NoSteps;
 use glidepath::env::Environment;

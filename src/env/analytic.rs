@@ -37,7 +37,7 @@ pub fn still_water() -> UniformCurrent {
 
 /// An eastward current growing linearly northward: `u = shear_per_s · y`, `v = 0`, where `y` is
 /// the northward distance (m) from `origin` measured along the meridian. The time-optimal
-/// heading in this flow is known in closed form (MODELS.md §4).
+/// heading in this flow is known in closed form (docs/models.md §4).
 #[derive(Debug, Clone, Copy)]
 pub struct LinearShearCurrent {
     pub origin: GeoPoint,

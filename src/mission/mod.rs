@@ -593,7 +593,7 @@ mod tests {
     #[test]
     fn compensation_crabs_into_the_cross_current() {
         // Heading east across a northward current of a third of the speed: steer asin(1/3)
-        // south of east (MODELS.md §4: −19.4712° counter-clockwise), i.e. 109.47° true.
+        // south of east (docs/models.md §4: −19.4712° counter-clockwise), i.e. 109.47° true.
         let c = Current {
             east_mps: 0.0,
             north_mps: 0.1,

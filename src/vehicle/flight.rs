@@ -223,7 +223,7 @@ pub struct SteadyGlideModel {
 
 impl SteadyGlideModel {
     /// The public Slocum coefficients of Merckelbach et al. (2019) behind the check values of
-    /// MODELS.md §1 (winged: hull 3.8 plus wings 3.734 per rad; S = 0.1 m²).
+    /// docs/models.md §1 (winged: hull 3.8 plus wings 3.734 per rad; S = 0.1 m²).
     pub fn slocum_merckelbach_2019() -> Self {
         Self {
             water_density_kg_m3: 1025.0,
@@ -554,7 +554,7 @@ impl FlightModel for TableFlightModel {
 mod tests {
     use super::*;
 
-    /// The Slocum check values of MODELS.md §1.
+    /// The Slocum check values of docs/models.md §1.
     fn slocum() -> SteadyGlideModel {
         SteadyGlideModel::slocum_merckelbach_2019()
     }
