@@ -9,6 +9,9 @@ pub mod surfacings;
 pub mod telemetry;
 pub mod tokens;
 
+#[cfg(test)]
+mod bodies_under_fuzzing;
+
 use super::AppState;
 use axum::Router;
 use axum::routing::{get, post};
