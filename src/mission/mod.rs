@@ -1,12 +1,14 @@
 //! The mission level: the plan, the resumable mission state, the loop that chains cycles and
 //! segments, and the metrics a pilot decides on.
 //!
-//! At every surfacing the loop takes the bearing to the target waypoint, corrects it for the
-//! current felt during the last cycle (`ΔH = asin(Vc sin β / Vx)`), draws the random heading the
-//! wind leaves the glider in, and simulates the next cycle. A waypoint is hit when the real
+//! At every surfacing the loop asks its [`guidance::Guidance`] for the heading (by default the
+//! bearing to the target waypoint, corrected for the current felt during the last cycle,
+//! `ΔH = asin(Vc sin β / Vx)`), draws the random heading the wind leaves the glider in, and
+//! simulates the next cycle. A waypoint is hit when the real
 //! track comes within its validation distance. The loop is pure: the same plan, vehicle,
 //! environment and state give the same result, bit for bit.
 
+pub mod guidance;
 pub mod plan;
 pub mod seabed;
 
@@ -340,9 +342,30 @@ pub fn run_mission_cycles(
     plan: &ResolvedPlan,
     vehicle: &dyn Vehicle,
     env: Environment<'_>,
+    state: MissionState,
+    sink: &mut dyn StepSink,
+    max_cycles: Option<u32>,
+) -> MissionResult {
+    run_mission_guided(
+        plan,
+        vehicle,
+        env,
+        state,
+        sink,
+        max_cycles,
+        &guidance::BearingWithCompensation,
+    )
+}
+
+/// [`run_mission_cycles`] with the heading at each surfacing chosen by `guidance`.
+pub fn run_mission_guided(
+    plan: &ResolvedPlan,
+    vehicle: &dyn Vehicle,
+    env: Environment<'_>,
     mut state: MissionState,
     sink: &mut dyn StepSink,
     max_cycles: Option<u32>,
+    guidance: &dyn guidance::Guidance,
 ) -> MissionResult {
     let mut cycles_left = max_cycles;
     let steps_at_start = state.steps;
@@ -402,53 +425,30 @@ pub fn run_mission_cycles(
         }
         let cycle_plan = &plan.cycle_plans[segment.navigation];
         let dive = state.dives + 1;
-        let compensate = plan.compensation.enabled && dive >= plan.compensation.from_dive;
-        let commanded = match (compensate, state.current_estimate) {
-            (true, Some(current)) => {
-                let speed = compensation_speed_mps(
-                    plan.compensation.speed,
-                    cycle_plan,
-                    state.speed_through_water_estimate_mps,
-                );
-                match compensated_heading_deg(bearing_deg, current, speed) {
-                    Some(h) => {
-                        state.unsolvable_cycles = 0;
-                        h
-                    }
-                    None => {
-                        state.unsolvable_cycles += 1;
-                        let beta = heading_difference_deg(bearing_deg, current.direction_deg());
-                        // Mostly across the track, or mostly against it?
-                        let head_current = beta.abs() > 135.0;
-                        if state.unsolvable_cycles >= plan.limits.unreachable_after_cycles {
-                            break StopReason::WaypointUnreachable {
-                                waypoint: plan.waypoint_names[segment.to].clone(),
-                                detail: format!(
-                                    "the current ({:.2} m/s towards {:.0}°) is stronger than the glider's {:.2} m/s {} for {} cycles in a row",
-                                    current.speed_mps(),
-                                    current.direction_deg(),
-                                    speed,
-                                    if head_current {
-                                        "against the track"
-                                    } else {
-                                        "across the track"
-                                    },
-                                    state.unsolvable_cycles
-                                ),
-                            };
-                        }
-                        if head_current {
-                            // Best effort against a head current: straight at the waypoint.
-                            bearing_deg
-                        } else {
-                            // Best effort: straight into the cross-current's component.
-                            wrap_bearing_deg(bearing_deg - 90.0 * beta.signum())
-                        }
-                    }
+        let decision = guidance.heading(&guidance::Surfacing {
+            plan,
+            segment: state.segment,
+            dive,
+            time_s: state.glider.time_s,
+            position: state.glider.position,
+            target,
+            bearing_deg,
+            current_estimate: state.current_estimate,
+            speed_through_water_estimate_mps: state.speed_through_water_estimate_mps,
+        });
+        match &decision.cannot_hold_track {
+            None => state.unsolvable_cycles = 0,
+            Some(why) => {
+                state.unsolvable_cycles += 1;
+                if state.unsolvable_cycles >= plan.limits.unreachable_after_cycles {
+                    break StopReason::WaypointUnreachable {
+                        waypoint: plan.waypoint_names[segment.to].clone(),
+                        detail: format!("{why} for {} cycles in a row", state.unsolvable_cycles),
+                    };
                 }
             }
-            _ => bearing_deg,
-        };
+        }
+        let commanded = decision.heading_deg;
         state.glider.heading_deg = surface_heading_deg(plan.seed, dive);
         let command = CycleCommand {
             dive,
