@@ -469,7 +469,7 @@ paths:
         required: false
         schema:
           type: string
-          description: A mission's life-cycle state, as `?status=` filters on it.
+          description: A mission's life-cycle state (`?status=` filters on it).
           enum:
           - planned
           - active
@@ -2066,6 +2066,14 @@ components:
           type:
           - string
           - 'null'
+    MissionStatus:
+      type: string
+      description: A mission's life-cycle state (`?status=` filters on it).
+      enum:
+      - planned
+      - active
+      - paused
+      - ended
     MissionView:
       type: object
       required:
@@ -2101,8 +2109,10 @@ components:
           type: integer
           format: int64
         status:
-          type: string
-          description: '`planned`, `active`, `paused` or `ended`.'
+          $ref: '#/components/schemas/MissionStatus'
+          description: |-
+            `planned`, `active`, `paused` or `ended` (by the pilot, or by the surfacing that
+            completed the plan: its events say which).
         updated_at:
           type: string
     MsnPlanOptions:

@@ -11,8 +11,10 @@
 pub mod guidance;
 pub mod plan;
 pub mod seabed;
+pub mod status;
 
 pub use plan::{MissionPlan, PlanError, PlanFormat, ResolvedPlan};
+pub use status::MissionStatus;
 
 use crate::dive::{CycleCommand, CycleOutcome, EnergyUsed, GliderState, StepSink, simulate_cycle};
 use crate::env::{Current, Environment};

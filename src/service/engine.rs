@@ -735,9 +735,9 @@ impl AppState {
             let Some(mission) = self.store.mission(mission_id).await? else {
                 return Err(Problem::not_found(format!("no mission {mission_id}")));
             };
-            let flown = matches!(mission.status.as_str(), "active" | "paused");
+            let flown = mission.status().is_flown();
             let completed = completed_too
-                && mission.status == "ended"
+                && mission.status() == crate::mission::MissionStatus::Ended
                 && match mission.glider_id.as_deref() {
                     Some(g) => self
                         .store

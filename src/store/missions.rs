@@ -15,6 +15,15 @@ pub struct MissionRow {
     pub updated_at: String,
 }
 
+impl MissionRow {
+    /// The stored status. The schema's CHECK admits only the four words; anything else reads as
+    /// ended, which takes nothing.
+    pub fn status(&self) -> crate::mission::MissionStatus {
+        crate::mission::MissionStatus::parse(&self.status)
+            .unwrap_or(crate::mission::MissionStatus::Ended)
+    }
+}
+
 #[derive(Debug, Clone, sqlx::FromRow)]
 pub struct PlanVersionRow {
     pub mission_id: String,
@@ -116,7 +125,7 @@ impl Store {
             "SELECT {COLUMNS} FROM missions m WHERE glider_id = $1 AND status <> 'planned' ORDER BY updated_at DESC, id DESC LIMIT 1"
         ))
         .bind(glider_id).fetch_optional(p).await)?;
-        let Some(row) = row.filter(|m| m.status == "ended") else {
+        let Some(row) = row.filter(|m| m.status() == crate::mission::MissionStatus::Ended) else {
             return Ok(None);
         };
         let completed = self

@@ -73,8 +73,9 @@ pub struct MissionView {
     pub id: String,
     pub name: String,
     pub glider_id: Option<String>,
-    /// `planned`, `active`, `paused` or `ended`.
-    pub status: String,
+    /// `planned`, `active`, `paused` or `ended` (by the pilot, or by the surfacing that
+    /// completed the plan: its events say which).
+    pub status: MissionStatus,
     pub plan_version: i64,
     pub created_at: String,
     pub updated_at: String,
@@ -172,26 +173,7 @@ pub struct MissionFilter {
     pub status: Option<MissionStatus>,
 }
 
-/// A mission's life-cycle state, as `?status=` filters on it.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum MissionStatus {
-    Planned,
-    Active,
-    Paused,
-    Ended,
-}
-
-impl MissionStatus {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Planned => "planned",
-            Self::Active => "active",
-            Self::Paused => "paused",
-            Self::Ended => "ended",
-        }
-    }
-}
+pub use crate::mission::MissionStatus;
 
 #[derive(Debug, Deserialize, IntoParams)]
 #[into_params(parameter_in = Query)]
@@ -214,12 +196,13 @@ pub struct ForecastSummary {
 }
 
 fn view(m: MissionRow, plan: &PlanVersionRow) -> ApiResult<MissionView> {
+    let status = m.status();
     Ok(MissionView {
         plan: from_json("mission plan", &plan.plan)?,
         id: m.id,
         name: m.name,
         glider_id: m.glider_id,
-        status: m.status,
+        status,
         plan_version: m.plan_version,
         created_at: m.created_at,
         updated_at: m.updated_at,
@@ -432,7 +415,7 @@ pub async fn create(
         id: new_id(),
         name,
         glider_id: glider.map(|g| g.id),
-        status: "planned".into(),
+        status: MissionStatus::Planned.as_str().into(),
         plan_version: 1,
         revision: 0,
         created_at: now.clone(),
@@ -512,7 +495,7 @@ pub async fn assign(
 ) -> ApiResult<Json<MissionView>> {
     caller.require_pilot()?;
     let m = find_mission(&state, &id).await?;
-    if m.status != "planned" {
+    if m.status() != MissionStatus::Planned {
         return Err(Problem::conflict(format!(
             "mission {id} is {}: only a planned mission can change glider",
             m.status
@@ -534,7 +517,7 @@ pub async fn assign(
         &state,
         &caller,
         m,
-        "planned",
+        MissionStatus::Planned,
         Some(glider.id),
         "assign",
         Some(glider.name),
@@ -547,7 +530,7 @@ async fn transition(
     state: &AppState,
     caller: &Caller,
     m: MissionRow,
-    status: &str,
+    status: MissionStatus,
     glider_id: Option<String>,
     action: &str,
     detail: Option<String>,
@@ -558,7 +541,7 @@ async fn transition(
         .update_mission(
             &m.id,
             m.revision,
-            status,
+            status.as_str(),
             glider_id.as_deref(),
             action,
             detail.as_deref(),
@@ -595,11 +578,8 @@ pub async fn start(
             "mission {id} has no glider: assign one first"
         )));
     };
-    match m.status.as_str() {
-        "planned" | "paused" | "active" => {}
-        other => {
-            return Err(Problem::conflict(format!("mission {id} is {other}")));
-        }
+    if m.status() == MissionStatus::Ended {
+        return Err(Problem::conflict(format!("mission {id} is ended")));
     }
     if let Some(other) = state.store.current_mission_of(&glider_id).await? {
         if other.id != m.id {
@@ -626,14 +606,14 @@ pub async fn start(
     } else {
         None
     };
-    let view = if m.status == "active" {
+    let view = if m.status() == MissionStatus::Active {
         Json(mission_view(&state, m.clone()).await?)
     } else {
         transition(
             &state,
             &caller,
             m.clone(),
-            "active",
+            MissionStatus::Active,
             Some(glider_id),
             "start",
             None,
@@ -641,7 +621,7 @@ pub async fn start(
         .await?
     };
     if let Some(row) = launch {
-        let revision = if m.status == "active" {
+        let revision = if m.status() == MissionStatus::Active {
             m.revision
         } else {
             m.revision + 1
@@ -669,14 +649,23 @@ pub async fn pause(
 ) -> ApiResult<Json<MissionView>> {
     caller.require_pilot()?;
     let m = find_mission(&state, &id).await?;
-    if m.status != "active" {
+    if m.status() != MissionStatus::Active {
         return Err(Problem::conflict(format!(
             "mission {id} is {}, not active",
             m.status
         )));
     }
     let glider = m.glider_id.clone();
-    transition(&state, &caller, m, "paused", glider, "pause", None).await
+    transition(
+        &state,
+        &caller,
+        m,
+        MissionStatus::Paused,
+        glider,
+        "pause",
+        None,
+    )
+    .await
 }
 
 #[utoipa::path(post, path = "/v1/missions/{id}/end", operation_id = "end_mission", tag = "missions", security(("bearer" = [])),
@@ -693,11 +682,20 @@ pub async fn end(
 ) -> ApiResult<Json<MissionView>> {
     caller.require_pilot()?;
     let m = find_mission(&state, &id).await?;
-    if m.status == "ended" {
+    if m.status() == MissionStatus::Ended {
         return Err(Problem::conflict(format!("mission {id} has already ended")));
     }
     let glider = m.glider_id.clone();
-    transition(&state, &caller, m, "ended", glider, "end", None).await
+    transition(
+        &state,
+        &caller,
+        m,
+        MissionStatus::Ended,
+        glider,
+        "end",
+        None,
+    )
+    .await
 }
 
 /// Applies amendments to a plan; `flown` segments (before the glider's) may not change.
@@ -814,7 +812,7 @@ pub async fn amend(
         return Err(Problem::invalid("operations", "no operations"));
     }
     let m = find_mission(&state, &id).await?;
-    if m.status == "ended" {
+    if m.status() == MissionStatus::Ended {
         return Err(Problem::conflict(format!("mission {id} has ended")));
     }
     let ctx = state.mission_context(m.clone()).await?;

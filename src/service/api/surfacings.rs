@@ -601,7 +601,7 @@ pub(crate) async fn take_report(
             .mission(&ctx.mission.id)
             .await?
             .ok_or_else(|| Problem::not_found("the mission disappeared"))?;
-        let flown = matches!(mission.status.as_str(), "active" | "paused");
+        let flown = mission.status().is_flown();
         if !flown && !is_completed(state, &mission).await? {
             return Err(Problem::conflict(format!(
                 "mission {} is {}: it takes no more surfacings",
