@@ -267,7 +267,7 @@ pub fn download(
             }
         }
     }
-    crate::service::install_crypto_provider();
+    install_crypto_provider();
     let partial = partial_path(target);
     let have = std::fs::metadata(&partial).map(|m| m.len()).unwrap_or(0);
     let redirect_policy = {
@@ -396,6 +396,14 @@ pub fn download(
         resumed,
         already_there: false,
     })
+}
+
+/// One TLS provider for the whole program (ring, as the database driver uses) for the HTTP
+/// clients (this downloader, the service client); installing it twice is harmless.
+pub fn install_crypto_provider() {
+    #[allow(deprecated)]
+    // ring lacks post-quantum key exchange; it is what the database driver uses
+    let _ = rustls::crypto::ring::default_provider().install_default();
 }
 
 #[cfg(test)]

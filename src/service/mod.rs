@@ -301,13 +301,7 @@ async fn openapi_yaml() -> Response {
         .into_response()
 }
 
-/// One TLS provider for the whole program (ring, as the database driver uses) for the HTTP
-/// client; installing it twice is harmless.
-pub fn install_crypto_provider() {
-    #[allow(deprecated)]
-    // ring lacks post-quantum key exchange; it is what the database driver uses
-    let _ = rustls::crypto::ring::default_provider().install_default();
-}
+pub use crate::env::fetch::install_crypto_provider;
 
 /// Now, as the service writes times.
 pub fn now_rfc3339() -> String {
