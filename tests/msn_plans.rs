@@ -6,11 +6,12 @@
 //! `SKIPPED: ...` and pass, except under `CI=true`, where a skip fails. The CLI's option checks
 //! use files written here and always run.
 
+mod common;
+
 use glidepath::dive::NoSteps;
 use glidepath::env::Environment;
 use glidepath::env::analytic::{DeepOcean, UniformCurrent};
 use glidepath::geo::{GeoPoint, distance_and_bearing};
-use glidepath::io::shared_data_dir;
 use glidepath::mission::{MissionState, StopReason, run_mission};
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 use glidepath::vehicle::seaexplorer::msn::{MsnOptions, MsnPlan, read_msn};
@@ -22,21 +23,15 @@ const START: GeoPoint = GeoPoint::new(43.80, 5.85);
 
 /// sea.msn's path and text, or `None` (with `SKIPPED` printed) when the shared data is absent.
 fn sea_msn() -> Option<(PathBuf, String)> {
-    let skip = |why: String| {
-        if std::env::var("CI").as_deref() == Ok("true") {
-            panic!("CI=true but {why}: the .msn tests need the shared data");
-        }
-        eprintln!("SKIPPED: {why}; the sea.msn checks were not run");
-    };
-    let Some(dir) = shared_data_dir() else {
-        skip("no shared data directory (../shared/data or $GLIDEPATH_SHARED_DATA)".into());
-        return None;
-    };
+    let dir = common::shared_data_or_skip("the sea.msn checks")?;
     let path = dir.join("seaexplorer/sea035-config/sea.msn");
     match std::fs::read_to_string(&path) {
         Ok(text) => Some((path, text)),
         Err(e) => {
-            skip(format!("cannot read {}: {e}", path.display()));
+            common::skip_or_fail(&format!(
+                "cannot read {}: {e}; the sea.msn checks not run",
+                path.display()
+            ));
             None
         }
     }

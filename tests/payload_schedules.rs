@@ -7,10 +7,11 @@
 //! file print `SKIPPED: ...` and pass, except under `CI=true`, where a skip fails. The schema's
 //! and the CLI's tests use plans and files written here and always run.
 
+mod common;
+
 use glidepath::dive::StepRecord;
 use glidepath::env::Environment;
 use glidepath::env::analytic::{DeepOcean, still_water};
-use glidepath::io::shared_data_dir;
 use glidepath::mission::MissionState;
 use glidepath::mission::plan::{PayloadProfile, SensorUse, SensorZone};
 use glidepath::mission::{MissionPlan, MissionResult, PlanFormat, StopReason, run_mission};
@@ -247,21 +248,15 @@ fn sampled_every_other_yo_and_always_on_sensors_cost_what_they_say() {
 /// The shared seapayload.cfg's path and text, or `None` (with `SKIPPED` printed) when the shared
 /// data is absent.
 fn shared_cfg() -> Option<(PathBuf, String)> {
-    let skip = |why: String| {
-        if std::env::var("CI").as_deref() == Ok("true") {
-            panic!("CI=true but {why}: the seapayload.cfg tests need the shared data");
-        }
-        eprintln!("SKIPPED: {why}; the seapayload.cfg checks were not run");
-    };
-    let Some(dir) = shared_data_dir() else {
-        skip("no shared data directory (../shared/data or $GLIDEPATH_SHARED_DATA)".into());
-        return None;
-    };
+    let dir = common::shared_data_or_skip("the seapayload.cfg checks")?;
     let path = dir.join("seaexplorer/sea035-config/seapayload.cfg");
     match std::fs::read_to_string(&path) {
         Ok(text) => Some((path, text)),
         Err(e) => {
-            skip(format!("cannot read {}: {e}", path.display()));
+            common::skip_or_fail(&format!(
+                "cannot read {}: {e}; the seapayload.cfg checks not run",
+                path.display()
+            ));
             None
         }
     }

@@ -3,32 +3,20 @@
 //! pass, except under `CI=true`, where a skip fails. The logs are read where they are (or
 //! rewritten into temporary directories), never copied into the repository.
 
-use glidepath::io::{NavLog, read_seaexplorer_logs, shared_data_dir};
+use glidepath::io::{NavLog, read_seaexplorer_logs};
 use glidepath::vehicle::seaexplorer::calibration::{
     Calibration, CycleLog, DensitySource, SteadySegment, WindowOptions, calibration_windows,
     evaluate, fit,
 };
 use glidepath::vehicle::seaexplorer::{Hydrodynamics, SeaExplorer};
 use glidepath::vehicle::{GlideDirection, Vehicle, VerticalTarget};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 const MISSIONS: [&str; 2] = ["sea035-m12-realtime", "sea046-m45-delayed"];
 
-/// The shared data directory, or `None` after saying the test is skipped. Under `CI=true` a
-/// skip is a failure: CI must run these checks.
-fn shared_data(what: &str) -> Option<PathBuf> {
-    if let Some(dir) = shared_data_dir() {
-        return Some(dir);
-    }
-    let message = format!(
-        "SKIPPED: no shared data directory (../shared/data or $GLIDEPATH_SHARED_DATA); {what} not run"
-    );
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("CI=true, so a skipped test fails: {message}");
-    }
-    eprintln!("{message}");
-    None
-}
+mod common;
+
+use common::shared_data_or_skip as shared_data;
 
 /// The standard output of `glidepath ARGS`, which must succeed.
 fn glidepath_stdout<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Vec<u8> {

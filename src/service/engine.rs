@@ -736,16 +736,8 @@ impl AppState {
                 return Err(Problem::not_found(format!("no mission {mission_id}")));
             };
             let flown = mission.status().is_flown();
-            let completed = completed_too
-                && mission.status() == crate::mission::MissionStatus::Ended
-                && match mission.glider_id.as_deref() {
-                    Some(g) => self
-                        .store
-                        .completed_mission_of(g)
-                        .await?
-                        .is_some_and(|m| m.id == mission.id),
-                    None => false,
-                };
+            let completed =
+                completed_too && self.store.takes_reports_after_completion(&mission).await?;
             if !(flown || completed) {
                 return Ok(None);
             }

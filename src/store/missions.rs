@@ -136,6 +136,24 @@ impl Store {
         Ok(completed.then_some(row))
     }
 
+    /// Whether `mission` was ended by the surfacing that completed its plan and still takes its
+    /// glider's reports (it is that glider's [`Store::completed_mission_of`]).
+    pub async fn takes_reports_after_completion(
+        &self,
+        mission: &MissionRow,
+    ) -> Result<bool, StoreError> {
+        if mission.status() != crate::mission::MissionStatus::Ended {
+            return Ok(false);
+        }
+        let Some(glider) = mission.glider_id.as_deref() else {
+            return Ok(false);
+        };
+        Ok(self
+            .completed_mission_of(glider)
+            .await?
+            .is_some_and(|m| m.id == mission.id))
+    }
+
     /// Changes the status (and optionally the glider) if the mission is still at
     /// `expected_revision`; records the event. `false` when someone else changed it first.
     #[allow(clippy::too_many_arguments)]

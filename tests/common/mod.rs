@@ -118,14 +118,18 @@ pub fn glidepath(args: &[&str]) -> (bool, String, String) {
 pub fn shared_data_or_skip(what: &str) -> Option<std::path::PathBuf> {
     let dir = glidepath::io::shared_data_dir();
     if dir.is_none() {
-        let message = format!(
+        skip_or_fail(&format!(
             "no shared data directory (../shared/data or $GLIDEPATH_SHARED_DATA); {what} not run"
-        );
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "CI=true, so a skipped test fails: {message}"
-        );
-        eprintln!("SKIPPED: {message}");
+        ));
     }
     dir
+}
+
+/// Says a test was skipped and why; under `CI=true` fails instead.
+pub fn skip_or_fail(message: &str) {
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "CI=true, so a skipped test fails: {message}"
+    );
+    eprintln!("SKIPPED: {message}");
 }

@@ -3,7 +3,6 @@
 #![allow(dead_code)]
 
 use glidepath::geo::GeoPoint;
-use glidepath::io::shared_data_dir;
 use glidepath::mission::MissionPlan;
 use glidepath::mission::plan::{
     CurrentCompensation, Limits, NavigationProfile, PayloadProfile, SensorUse, Waypoint,
@@ -68,17 +67,7 @@ pub fn read_mission(dir: &Path) -> Vec<CycleFiles> {
 /// The mission's directory, or `None` (said) without the shared data; under `CI=true` a
 /// missing directory fails.
 pub fn data(mission: &str) -> Option<PathBuf> {
-    match shared_data_dir() {
-        Some(d) => Some(d.join("seaexplorer").join(mission)),
-        None => {
-            assert!(
-                std::env::var("CI").as_deref() != Ok("true"),
-                "CI=true but the shared data directory is missing"
-            );
-            eprintln!("SKIPPED: no shared data directory; real-mission replays not run");
-            None
-        }
-    }
+    super::shared_data_or_skip("real-mission replays").map(|d| d.join("seaexplorer").join(mission))
 }
 
 /// A plan as the pilot would have had it.

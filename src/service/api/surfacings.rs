@@ -449,22 +449,6 @@ pub async fn post(
     answer(&taken.row, taken.view, taken.duplicate)
 }
 
-/// Whether an ended mission was ended by the report that completed its plan (and so still takes
-/// the glider's reports).
-async fn is_completed(
-    state: &AppState,
-    mission: &crate::store::missions::MissionRow,
-) -> ApiResult<bool> {
-    let Some(glider) = mission.glider_id.as_deref() else {
-        return Ok(false);
-    };
-    Ok(state
-        .store
-        .completed_mission_of(glider)
-        .await?
-        .is_some_and(|m| m.id == mission.id))
-}
-
 /// The mission a glider's reports go to: the one it flies, else the one whose plan it just
 /// completed (its last files and fixes still belong there).
 pub(crate) async fn reporting_mission(
@@ -602,7 +586,7 @@ pub(crate) async fn take_report(
             .await?
             .ok_or_else(|| Problem::not_found("the mission disappeared"))?;
         let flown = mission.status().is_flown();
-        if !flown && !is_completed(state, &mission).await? {
+        if !flown && !state.store.takes_reports_after_completion(&mission).await? {
             return Err(Problem::conflict(format!(
                 "mission {} is {}: it takes no more surfacings",
                 mission.id, mission.status
