@@ -12,6 +12,8 @@ pub(super) struct LoadedEnvironment {
     pub(super) notes: Vec<String>,
     /// The gridded file field, to report its fallback samples after the run.
     pub(super) file_currents: Option<std::sync::Arc<GridCurrentField>>,
+    /// The files read, by role (`currents`, `bathymetry`, `density`), for the run's provenance.
+    pub(super) files: Vec<(&'static str, Vec<PathBuf>)>,
 }
 
 impl LoadedEnvironment {
@@ -22,12 +24,13 @@ impl LoadedEnvironment {
 }
 
 /// The water density named by `--density`.
-pub(super) fn load_density(spec: &str) -> Result<Box<dyn WaterDensity>> {
+/// The density a run flies in, and the files it was read from.
+pub(super) fn load_density(spec: &str) -> Result<(Box<dyn WaterDensity>, Vec<PathBuf>)> {
     use glidepath::env::density::{DensityProfile, StandardOcean};
     use glidepath::vehicle::seaexplorer::formats::{LogKind, decode_log, log_name, parse_pld1_ctd};
     use glidepath::vehicle::seaexplorer::telemetry::payload_densities;
     if spec == "standard" {
-        return Ok(Box::new(StandardOcean));
+        return Ok((Box::new(StandardOcean), Vec::new()));
     }
     let patterns: Vec<String> = spec.split(',').map(|p| p.trim().to_string()).collect();
     let paths =
@@ -59,14 +62,15 @@ pub(super) fn load_density(spec: &str) -> Result<Box<dyn WaterDensity>> {
             .ok_or_else(|| {
                 anyhow!("--density: {source} hold no CTD sample with temperature, conductivity and pressure")
             })?;
-        return Ok(Box::new(profile));
+        return Ok((Box::new(profile), paths));
     }
     match paths.as_slice() {
         [one] => {
             let origin = one.display().to_string();
             let text = std::fs::read_to_string(one)
                 .with_context(|| format!("--density: cannot read {origin}"))?;
-            Ok(Box::new(DensityProfile::read_table(&text, &origin)?))
+            let profile = DensityProfile::read_table(&text, &origin)?;
+            Ok((Box::new(profile), paths))
         }
         _ => bail!(
             "--density '{spec}': give `standard`, one profile file (depth_m,density_kg_m3 rows) or SeaExplorer payload logs (*.pld1.*)"
@@ -112,6 +116,7 @@ pub(super) fn plan_points(plan: &MissionPlan) -> Vec<glidepath::geo::GeoPoint> {
 
 pub(super) fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<LoadedEnvironment> {
     use glidepath::env::netcdf::{Region, bathymetry as nc_bathymetry, currents, expand_paths};
+    let mut read_files: Vec<(&'static str, Vec<PathBuf>)> = Vec::new();
     let sea = scenarios::ligurian_sea_for(plan);
     // The synthetic grid covers the first 60 days; a longer mission sees the last day held.
     let days = (plan.limits.max_duration_days.ceil() as usize + 1).min(61);
@@ -142,6 +147,7 @@ pub(super) fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<L
                 .filter(|p| !p.is_empty())
                 .collect();
             let paths = expand_paths(&patterns)?;
+            read_files.push(("currents", paths.clone()));
             let window = currents::Window {
                 region: read_region,
                 time: Some((start_s - 86_400.0, end_s + 86_400.0)),
@@ -226,15 +232,19 @@ pub(super) fn load_environment(env: &EnvOptions, plan: &MissionPlan) -> Result<L
                     bail!("the plan spans {p} but the bathymetry {file} covers {data}");
                 }
             }
+            read_files.push(("bathymetry", vec![PathBuf::from(file)]));
             Box::new(grid)
         }
     };
+    let (density, density_files) = load_density(&env.density)?;
+    read_files.push(("density", density_files));
     Ok(LoadedEnvironment {
         currents,
         bathymetry,
-        density: load_density(&env.density)?,
+        density,
         notes,
         file_currents,
+        files: read_files,
     })
 }
 

@@ -50,19 +50,6 @@ pub fn file_sha256(path: &Path) -> Result<(u64, String)> {
     Ok((size, digest.iter().map(|b| format!("{b:02x}")).collect()))
 }
 
-/// The files behind a data option (`--currents`, `--bathymetry`, `--density`): none for the
-/// built-in keywords, else the comma-separated paths with their globs expanded.
-pub fn data_files(spec: &str, keywords: &[&str]) -> Vec<PathBuf> {
-    let builtin = keywords
-        .iter()
-        .any(|k| spec == *k || (k.ends_with(':') && spec.starts_with(k)));
-    if builtin {
-        return Vec::new();
-    }
-    let patterns: Vec<String> = spec.split(',').map(|s| s.trim().to_string()).collect();
-    glidepath::env::netcdf::expand_paths(&patterns).unwrap_or_default()
-}
-
 impl Provenance {
     /// Records the files by role; a file that cannot be read is an error, since the run read it.
     pub fn new(
@@ -127,17 +114,6 @@ mod tests {
         assert_eq!(
             sha,
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
-        );
-    }
-
-    #[test]
-    fn built_in_data_has_no_files_and_lists_are_expanded() {
-        let keywords = ["ligurian", "none", "uniform:"];
-        assert!(data_files("ligurian", &keywords).is_empty());
-        assert!(data_files("uniform:0.1,0.2", &keywords).is_empty());
-        assert_eq!(
-            data_files("a.nc, b.nc", &keywords),
-            vec![PathBuf::from("a.nc"), PathBuf::from("b.nc")]
         );
     }
 }

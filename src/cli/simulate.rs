@@ -37,7 +37,7 @@ pub(super) fn simulate(
         env.bathymetry.as_ref(),
         origin,
     )?;
-    let provenance = run_provenance(opts, files)?;
+    let provenance = run_provenance(opts, files, &env)?;
     let mut plan_notes = plan_notes.to_vec();
     let start = match &opts.resume {
         None => MissionState::at_launch(&resolved),
@@ -167,26 +167,16 @@ pub(super) fn write_outputs(
 pub(super) fn run_provenance(
     opts: &RunOptions,
     files: &[(&str, Vec<PathBuf>)],
+    env: &LoadedEnvironment,
 ) -> Result<provenance::Provenance> {
-    use provenance::data_files;
     let mut data: Vec<(&str, Vec<PathBuf>)> = files
         .iter()
         .filter(|(role, _)| *role != "plan")
         .cloned()
         .collect();
     let e = &opts.env;
-    data.push((
-        "currents",
-        data_files(
-            &e.currents,
-            &["ligurian", "ligurian-analytic", "none", "uniform:"],
-        ),
-    ));
-    data.push((
-        "bathymetry",
-        data_files(&e.bathymetry, &["ligurian", "none", "flat:"]),
-    ));
-    data.push(("density", data_files(&e.density, &["standard"])));
+    // The data files as the environment read them, not as the options might be parsed again.
+    data.extend(env.files.iter().cloned());
     if let Some(p) = &opts.resume {
         data.push(("resumed_from", vec![p.clone()]));
     }
