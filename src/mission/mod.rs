@@ -8,6 +8,7 @@
 //! track comes within its validation distance. The loop is pure: the same plan, vehicle,
 //! environment and state give the same result, bit for bit.
 
+pub mod amendments;
 pub mod guidance;
 pub mod plan;
 pub mod seabed;

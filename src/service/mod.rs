@@ -191,7 +191,11 @@ pub fn router(state: AppState) -> Router {
         .route("/readyz", get(readyz))
         .route("/metrics", get(metrics_text))
         .route("/openapi.yaml", get(openapi_yaml))
-        .nest("/v1", api::routes(state.config.max_telemetry_bytes))
+        .merge(
+            api::routes(state.config.max_telemetry_bytes)
+                .split_for_parts()
+                .0,
+        )
         .fallback(|| async { problem::Problem::not_found("no such endpoint") })
         .layer(axum::middleware::from_fn_with_state(state.clone(), observe))
         .layer(TraceLayer::new_for_http().make_span_with(|req: &Request| {

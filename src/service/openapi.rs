@@ -1,7 +1,8 @@
-//! The OpenAPI document, generated from the handlers' annotations (utoipa). `openapi.yaml` at
-//! the repository root is this document; a test fails when they differ.
+//! The OpenAPI document, generated from the handlers' annotations (utoipa) as the router
+//! registers them ([`super::api::routes`]): the document's description, tags and security are
+//! here, its paths are the routes'. `openapi.yaml` at the repository root is this document; a
+//! test fails when they differ.
 
-use super::api::{datasets, gliders, missions, simulations, surfacings, telemetry, tokens};
 use utoipa::OpenApi;
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
 
@@ -11,16 +12,6 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
         title = "glidepath supervision service",
         description = "Surfacings in, headings to steer and mission forecasts out. Every /v1 endpoint needs `Authorization: Bearer <token>`; errors are application/problem+json.",
         license(name = "Apache-2.0")
-    ),
-    paths(
-        tokens::create, tokens::list, tokens::revoke,
-        gliders::register, gliders::list, gliders::get,
-        surfacings::post, surfacings::list, telemetry::post,
-        missions::create, missions::list, missions::get, missions::assign, missions::start,
-        missions::pause, missions::end, missions::amend, missions::plans, missions::plan,
-        missions::events, missions::forecast, missions::forecasts, missions::track,
-        simulations::create, simulations::list, simulations::get, simulations::cancel,
-        datasets::register, datasets::list, datasets::get, datasets::jobs,
     ),
     modifiers(&BearerAuth),
     tags(
@@ -47,16 +38,25 @@ impl utoipa::Modify for BearerAuth {
     }
 }
 
+/// The whole document: this description with the routes' paths.
+pub fn document() -> utoipa::openapi::OpenApi {
+    super::api::routes(0).split_for_parts().1
+}
+
 /// The document as YAML, as served at `/openapi.yaml` and checked in at the root.
 pub fn yaml() -> String {
-    ApiDoc::openapi()
-        .to_yaml()
-        .unwrap_or_else(|e| format!("# cannot render the OpenAPI document: {e}\n"))
+    static YAML: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    YAML.get_or_init(|| {
+        document()
+            .to_yaml()
+            .unwrap_or_else(|e| format!("# cannot render the OpenAPI document: {e}\n"))
+    })
+    .clone()
 }
 
 /// The document as JSON, for tools and tests that walk it.
 pub fn json() -> serde_json::Value {
-    serde_json::to_value(ApiDoc::openapi()).unwrap_or_default()
+    serde_json::to_value(document()).unwrap_or_default()
 }
 
 /// Plan parts that amendments carry as JSON in the CLI's plan schema: named components (not

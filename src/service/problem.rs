@@ -99,4 +99,28 @@ impl From<crate::store::StoreError> for Problem {
     }
 }
 
+/// The engine's errors as HTTP answers: a domain error says what is wrong, this says which status
+/// and problem type a client gets for it.
+impl From<crate::service::engine::EngineError> for Problem {
+    fn from(e: crate::service::engine::EngineError) -> Self {
+        use crate::service::engine::EngineError as E;
+        match e {
+            E::Store(e) => e.into(),
+            E::InvalidPlan { field, message } => Problem::invalid(&field, message),
+            E::InvalidCalibration(message) => Problem::invalid("calibration", message),
+            E::InvalidReport(message) => Problem::invalid("surfacing", message),
+            e @ E::TooCostly { .. } => Problem::new(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "forecast-too-costly",
+                e.to_string(),
+            )
+            .with_field("plan.time_step"),
+            e @ E::NoMission(_) => Problem::not_found(e.to_string()),
+            E::Conflict(detail) => Problem::conflict(detail),
+            e @ E::ShuttingDown => Problem::unavailable(e.to_string()),
+            E::Internal(detail) => Problem::internal(detail),
+        }
+    }
+}
+
 pub type ApiResult<T> = Result<T, Problem>;

@@ -4,9 +4,9 @@
 
 use super::AppState;
 use super::api::datasets::{queue_replans, read_coverage};
-use super::engine::{resolve_plan, vehicle_for};
+use super::engine::resolve_plan;
 use crate::mission::MissionPlan;
-use crate::store::jobs::JobRow;
+use crate::store::jobs::{JobKind, JobRow};
 use std::time::Duration;
 use tokio::sync::watch;
 
@@ -73,7 +73,7 @@ async fn periodic_replan(state: &AppState) {
         let payload = serde_json::json!({"mission_id": m.id, "reason": "periodic"});
         if state
             .store
-            .enqueue_job("replan", &payload.to_string(), &now)
+            .enqueue_job(JobKind::Replan, &payload.to_string(), &now)
             .await
             .is_ok()
         {
@@ -86,11 +86,11 @@ async fn periodic_replan(state: &AppState) {
 #[tracing::instrument(skip_all, fields(job = %job.id, kind = %job.kind))]
 async fn run_job(state: &AppState, job: JobRow) {
     state.metrics.jobs_run.inc();
-    let outcome = match job.kind.as_str() {
-        "replan" => replan(state, &job).await,
-        "simulation" => simulate(state, &job).await,
-        "fetch" => fetch(state, &job).await,
-        other => Err(format!("unknown job kind `{other}`")),
+    let outcome = match job.kind() {
+        Some(JobKind::Replan) => replan(state, &job).await,
+        Some(JobKind::Simulation) => simulate(state, &job).await,
+        Some(JobKind::Fetch) => fetch(state, &job).await,
+        None => Err(format!("unknown job kind `{}`", job.kind)),
     };
     let now = super::now_rfc3339();
     let result = match &outcome {
@@ -123,9 +123,9 @@ async fn replan(state: &AppState, job: &JobRow) -> Result<String, String> {
     let f = state
         .replan(&mission_id, "replan", Some(job.id.clone()))
         .await
-        .map_err(|p| p.detail)?;
+        .map_err(|e| e.to_string())?;
     Ok(match f {
-        Some(f) => serde_json::json!({"forecast_id": f.view.id, "mission_id": mission_id}),
+        Some(f) => serde_json::json!({"forecast_id": f.id, "mission_id": mission_id}),
         None => serde_json::json!({"mission_id": mission_id, "skipped": "mission not being flown"}),
     }
     .to_string())
@@ -139,12 +139,16 @@ async fn simulate(state: &AppState, job: &JobRow) -> Result<String, String> {
         Some(id) => state.store.glider(id).await.map_err(|e| e.to_string())?,
         None => None,
     };
-    let vehicle = vehicle_for(glider.as_ref()).map_err(|p| p.detail)?;
-    let (_, resolved) = resolve_plan(&plan, glider.as_ref(), &vehicle).map_err(|p| p.detail)?;
+    let vehicle = state
+        .engine
+        .vehicle_for(glider.as_ref())
+        .map_err(|e| e.to_string())?;
+    let (_, resolved) =
+        resolve_plan(&plan, glider.as_ref(), vehicle.as_ref()).map_err(|e| e.to_string())?;
     let (result, currents, bathymetry) = state
         .simulate_plan(resolved, vehicle)
         .await
-        .map_err(|p| p.detail)?;
+        .map_err(|e| e.to_string())?;
     Ok(serde_json::json!({
         "metrics": result.metrics,
         "surfacings": result.surfacings.len(),

@@ -5,11 +5,39 @@
 //! writer. A schedule fires once per period however many servers watch it.
 
 use super::{Backend, Store, StoreError, new_id, with_pool};
+use serde::{Deserialize, Serialize};
+
+/// What a background job does, as `?kind=` filters on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum JobKind {
+    Replan,
+    Simulation,
+    Fetch,
+}
+
+impl JobKind {
+    pub const ALL: [JobKind; 3] = [JobKind::Replan, JobKind::Simulation, JobKind::Fetch];
+
+    /// The word stored and shown (`replan`, `simulation`, `fetch`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Replan => "replan",
+            Self::Simulation => "simulation",
+            Self::Fetch => "fetch",
+        }
+    }
+
+    /// The kind a stored word names, if any.
+    pub fn parse(word: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.as_str() == word)
+    }
+}
 
 #[derive(Debug, Clone, sqlx::FromRow)]
 pub struct JobRow {
     pub id: String,
-    /// `replan` or `simulation`.
+    /// A [`JobKind`]'s word (see [`JobRow::kind`]).
     pub kind: String,
     /// `queued`, `running`, `done`, `failed` or `cancelled`.
     pub state: String,
@@ -25,19 +53,26 @@ pub struct JobRow {
     pub finished_at: Option<String>,
 }
 
+impl JobRow {
+    /// What the job does; `None` for a word this version does not know (a newer server's job).
+    pub fn kind(&self) -> Option<JobKind> {
+        JobKind::parse(&self.kind)
+    }
+}
+
 const COLUMNS: &str = "id, kind, state, payload, result, error, attempts, claimed_by, cancel, created_at, started_at, finished_at";
 
 impl Store {
     pub async fn enqueue_job(
         &self,
-        kind: &str,
+        kind: JobKind,
         payload: &str,
         now: &str,
     ) -> Result<String, StoreError> {
         let id = new_id();
         with_pool!(self, p => sqlx::query(
             "INSERT INTO jobs (id, kind, state, payload, created_at) VALUES ($1, $2, 'queued', $3, $4)"
-        ).bind(&id).bind(kind).bind(payload).bind(now).execute(p).await.map(|_| ()))?;
+        ).bind(&id).bind(kind.as_str()).bind(payload).bind(now).execute(p).await.map(|_| ()))?;
         Ok(id)
     }
 
@@ -95,7 +130,8 @@ impl Store {
         Ok(row)
     }
 
-    pub async fn jobs(&self, kind: Option<&str>) -> Result<Vec<JobRow>, StoreError> {
+    pub async fn jobs(&self, kind: Option<JobKind>) -> Result<Vec<JobRow>, StoreError> {
+        let kind = kind.map(JobKind::as_str);
         let rows = with_pool!(self, p => sqlx::query_as::<_, JobRow>(&format!(
             "SELECT {COLUMNS} FROM jobs WHERE ($1 IS NULL OR kind = $1) ORDER BY created_at, id"
         )).bind(kind).fetch_all(p).await)?;

@@ -8,6 +8,7 @@
 pub mod calibrated;
 pub mod energy;
 pub mod flight;
+pub mod registry;
 pub mod seaexplorer;
 pub mod soc;
 pub mod telemetry;

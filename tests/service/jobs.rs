@@ -264,7 +264,13 @@ on_both_databases!(
         // deterministic test above. Here: the servers' workers run the schedule at all.
         let store = glidepath::store::Store::open(&db.url).await.unwrap();
         let waited = std::time::Instant::now();
-        while store.jobs(Some("replan")).await.unwrap().len() < 2 {
+        while store
+            .jobs(Some(glidepath::store::jobs::JobKind::Replan))
+            .await
+            .unwrap()
+            .len()
+            < 2
+        {
             assert!(
                 waited.elapsed().as_secs() < 60,
                 "no second periodic replan in 60 s with a 0.3 s period"
@@ -274,7 +280,10 @@ on_both_databases!(
         a.stop().await;
         b.stop().await;
         tokio::time::sleep(std::time::Duration::from_millis(100)).await;
-        let jobs = store.jobs(Some("replan")).await.unwrap();
+        let jobs = store
+            .jobs(Some(glidepath::store::jobs::JobKind::Replan))
+            .await
+            .unwrap();
         let forecasts = store.forecasts(&mission).await.unwrap();
         let replans = forecasts.iter().filter(|f| f.trigger == "replan").count();
         let done = jobs.iter().filter(|j| j.state == "done").count();

@@ -26,5 +26,6 @@ mod openapi_document;
 mod real_replay;
 mod resilience;
 mod retransmissions;
+mod stored_forecasts;
 mod telemetry;
 mod validation;

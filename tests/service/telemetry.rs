@@ -337,7 +337,7 @@ on_both_databases!(
         f["inputs"]["model"] = json!({"segment": 0, "last_fix": null, "next_cycle": null,
         "observed_current": null, "current_source": null, "last_cycle": null,
         "energy": {"observed_j": 0.0, "predicted_j": 0.0, "cycles": 0, "ratio_sum": 0.0, "ratio_sq_sum": 0.0}});
-        let old: glidepath::service::engine::ForecastView =
+        let old: glidepath::service::api::forecasts::ForecastView =
             serde_json::from_value(f).expect("reads");
         assert_eq!(old.surface_time_s, 0.0);
         assert!(old.inputs.start.battery.is_none());

@@ -12,7 +12,7 @@ use crate::service::auth::Caller;
 use crate::service::extract::{JsonBody, PathId, QueryParams};
 use crate::service::problem::{ApiResult, Problem};
 use crate::store::datasets::DatasetRow;
-use crate::store::jobs::JobRow;
+use crate::store::jobs::{JobKind, JobRow};
 use crate::store::{from_json, new_id};
 use axum::Json;
 use axum::extract::State;
@@ -176,12 +176,12 @@ pub async fn queue_replans(
         let f = match state.latest_forecast(&m.id).await {
             Ok(Some(f)) => f,
             Ok(None) => continue,
-            Err(p) => {
-                tracing::warn!(mission = %m.id, error = %p.detail, "not replanned");
+            Err(e) => {
+                tracing::warn!(mission = %m.id, error = %e, "not replanned");
                 continue;
             }
         };
-        let Some(fix) = f.model.last_fix else {
+        let Some(fix) = f.model().last_fix else {
             continue;
         };
         if d.covers(fix.position) {
@@ -190,7 +190,7 @@ pub async fn queue_replans(
             jobs.push(
                 state
                     .store
-                    .enqueue_job("replan", &payload.to_string(), &now)
+                    .enqueue_job(JobKind::Replan, &payload.to_string(), &now)
                     .await?,
             );
         }
@@ -302,7 +302,7 @@ pub async fn register(
         let job = state
             .store
             .enqueue_job(
-                "fetch",
+                JobKind::Fetch,
                 &payload.to_string(),
                 &crate::service::now_rfc3339(),
             )
@@ -359,25 +359,6 @@ pub struct JobFilter {
     pub kind: Option<JobKind>,
 }
 
-/// What a background job does, as `?kind=` filters on it.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum JobKind {
-    Replan,
-    Simulation,
-    Fetch,
-}
-
-impl JobKind {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Replan => "replan",
-            Self::Simulation => "simulation",
-            Self::Fetch => "fetch",
-        }
-    }
-}
-
 #[utoipa::path(get, path = "/v1/jobs", operation_id = "list_jobs", tag = "datasets", security(("bearer" = [])),
     params(JobFilter),
     responses((status = 200, description = "Background jobs, oldest first", body = [JobView]),
@@ -389,7 +370,7 @@ pub async fn jobs(
     QueryParams(filter): QueryParams<JobFilter>,
 ) -> ApiResult<Json<Vec<JobView>>> {
     caller.require_pilot()?;
-    let rows = state.store.jobs(filter.kind.map(JobKind::as_str)).await?;
+    let rows = state.store.jobs(filter.kind).await?;
     Ok(Json(
         rows.into_iter()
             .map(JobView::from_row)

@@ -3,12 +3,10 @@
 use crate::names::{MAX_GLIDER_NAME_CHARS, checked_glider_name, checked_name};
 use crate::service::AppState;
 use crate::service::auth::Caller;
-use crate::service::engine::vehicle_for;
 use crate::service::extract::{JsonBody, PathId};
 use crate::service::problem::{ApiResult, Problem};
 use crate::store::gliders::GliderRow;
 use crate::store::{from_json, new_id, to_json};
-use crate::vehicle::Vehicle;
 use axum::Json;
 use axum::extract::State;
 use axum::http::StatusCode;
@@ -91,15 +89,12 @@ pub async fn register(
         .map(|s| checked_name(s, MAX_GLIDER_NAME_CHARS))
         .transpose()
         .map_err(|e| Problem::invalid("serial", e.message))?;
-    if !body.vehicle_model.eq_ignore_ascii_case("seaexplorer") {
-        return Err(Problem::invalid(
-            "vehicle_model",
-            format!(
-                "unknown vehicle model `{}` (known: seaexplorer)",
-                body.vehicle_model
-            ),
-        ));
-    }
+    let model = state
+        .engine
+        .vehicles()
+        .model(&body.vehicle_model)
+        .map_err(|e| Problem::invalid("vehicle_model", e.to_string()))?
+        .name();
     if !(body.calibration.is_null() || body.calibration.is_object()) {
         return Err(Problem::invalid("calibration", "must be a JSON object"));
     }
@@ -112,14 +107,14 @@ pub async fn register(
         id: new_id(),
         name: name.clone(),
         serial,
-        vehicle_model: "seaexplorer".into(),
+        vehicle_model: model.into(),
         battery_pack: body.battery_pack,
         sensors: to_json(&body.sensors),
         calibration: to_json(&calibration),
         created_at: crate::service::now_rfc3339(),
     };
     // The configuration, pack and sensors must make a vehicle.
-    let vehicle = vehicle_for(Some(&row))?;
+    let vehicle = state.engine.vehicle_for(Some(&row))?;
     if let Some(pack) = &row.battery_pack {
         if vehicle.battery_pack(pack).is_none() {
             let known: Vec<&str> = vehicle
@@ -188,4 +183,20 @@ pub async fn get(
         .await?
         .ok_or_else(|| Problem::not_found(format!("no glider `{id}`")))?;
     Ok(Json(GliderView::from_row(g)?))
+}
+
+/// The glider a request names (id or name) in `field`, if it names one.
+pub(crate) async fn named_glider(
+    state: &AppState,
+    field: &str,
+    glider: Option<&str>,
+) -> ApiResult<Option<GliderRow>> {
+    match glider {
+        Some(g) => {
+            Ok(Some(state.store.glider(g).await?.ok_or_else(|| {
+                Problem::invalid(field, format!("no glider `{g}`"))
+            })?))
+        }
+        None => Ok(None),
+    }
 }

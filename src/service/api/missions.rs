@@ -2,13 +2,13 @@
 //! life cycle (assign, start, pause, end), amendments that keep every previous version, and
 //! forecasts.
 
-use crate::mission::plan::{
-    MAX_PLAN_NAME_CHARS, NavigationProfile, PayloadProfile, Segment, Waypoint, WaypointRef,
-};
+use super::forecasts::ForecastView;
+use super::gliders::named_glider;
+use crate::mission::plan::{MAX_PLAN_NAME_CHARS, NavigationProfile, PayloadProfile, Waypoint};
 use crate::mission::{MissionPlan, PlanFormat};
 use crate::service::AppState;
 use crate::service::auth::Caller;
-use crate::service::engine::{ForecastView, named_glider, resolve_plan, vehicle_for};
+use crate::service::engine::resolve_plan;
 use crate::service::extract::{JsonBody, PathId, QueryParams};
 use crate::service::problem::{ApiResult, Problem};
 use crate::store::missions::{MissionEventRow, MissionRow, PlanVersionRow};
@@ -115,7 +115,8 @@ pub struct Assignment {
     pub glider: String,
 }
 
-/// One change to a plan. Only segments not yet flown may change.
+/// One change to a plan, as the API carries it ([`crate::mission::amendments::Amendment`] is
+/// the rule). Only segments not yet flown may change.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(tag = "op", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Amendment {
@@ -146,6 +147,29 @@ pub enum Amendment {
     },
 }
 
+impl From<Amendment> for crate::mission::amendments::Amendment {
+    fn from(a: Amendment) -> Self {
+        use crate::mission::amendments::Amendment as Domain;
+        match a {
+            Amendment::InsertWaypoint { segment, waypoint } => {
+                Domain::InsertWaypoint { segment, waypoint }
+            }
+            Amendment::SkipWaypoint { segment } => Domain::SkipWaypoint { segment },
+            Amendment::SetProfiles {
+                from_segment,
+                navigation_profile,
+                payload_profile,
+            } => Domain::SetProfiles {
+                from_segment,
+                navigation_profile,
+                payload_profile,
+            },
+            Amendment::AddNavigationProfile { profile } => Domain::AddNavigationProfile { profile },
+            Amendment::AddPayloadProfile { profile } => Domain::AddPayloadProfile { profile },
+        }
+    }
+}
+
 #[derive(Debug, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AmendmentRequest {
@@ -174,26 +198,6 @@ pub struct MissionFilter {
 }
 
 pub use crate::mission::MissionStatus;
-
-#[derive(Debug, Deserialize, IntoParams)]
-#[into_params(parameter_in = Query)]
-pub struct TrackQuery {
-    /// How many of the latest forecast tracks to include (default 10).
-    pub forecasts: Option<usize>,
-}
-
-#[derive(Debug, Serialize, Deserialize, ToSchema)]
-pub struct ForecastSummary {
-    pub id: String,
-    pub created_at: String,
-    pub trigger: String,
-    pub surfacing_id: Option<String>,
-    pub plan_version: i64,
-    pub end_time: String,
-    pub end_energy_left_percent: f64,
-    pub plan_complete: bool,
-    pub warnings: usize,
-}
 
 fn view(m: MissionRow, plan: &PlanVersionRow) -> ApiResult<MissionView> {
     let status = m.status();
@@ -256,9 +260,8 @@ pub(crate) fn read_msn_plan(
     text: &str,
     options: MsnPlanOptions,
     glider: Option<&crate::store::gliders::GliderRow>,
-    vehicle: &crate::vehicle::seaexplorer::SeaExplorer,
+    vehicle: &dyn crate::vehicle::Vehicle,
 ) -> ApiResult<MsnPlan> {
-    use crate::vehicle::Vehicle;
     let start = options.start.ok_or_else(|| {
         Problem::invalid(
             "msn_options.start",
@@ -350,7 +353,8 @@ pub(crate) async fn checked_plan(
 ) -> ApiResult<(MissionPlan, Option<crate::store::gliders::GliderRow>)> {
     let plan = read_plan(plan, plan_toml)?;
     let glider = named_glider(state, "glider", glider).await?;
-    resolve_plan(&plan, glider.as_ref(), &vehicle_for(glider.as_ref())?)?;
+    let vehicle = state.engine.vehicle_for(glider.as_ref())?;
+    resolve_plan(&plan, glider.as_ref(), vehicle.as_ref())?;
     Ok((plan, glider))
 }
 
@@ -393,15 +397,15 @@ pub async fn create(
                 ));
             }
             let glider = named_glider(&state, "glider", body.glider.as_deref()).await?;
-            let vehicle = vehicle_for(glider.as_ref())?;
+            let vehicle = state.engine.vehicle_for(glider.as_ref())?;
             let read = read_msn_plan(
                 &text,
                 options.unwrap_or_default(),
                 glider.as_ref(),
-                &vehicle,
+                vehicle.as_ref(),
             )?;
-            resolve_plan(&read.plan, glider.as_ref(), &vehicle)
-                .map_err(|p| msn_problem(p, &read))?;
+            resolve_plan(&read.plan, glider.as_ref(), vehicle.as_ref())
+                .map_err(|e| msn_problem(e.into(), &read))?;
             (read.plan, glider, read.notes)
         }
     };
@@ -512,7 +516,8 @@ pub async fn assign(
         .await?
         .ok_or_else(|| Problem::internal("mission without plan"))?;
     let plan: MissionPlan = from_json("mission plan", &ctx_plan.plan)?;
-    resolve_plan(&plan, Some(&glider), &vehicle_for(Some(&glider))?)?;
+    let vehicle = state.engine.vehicle_for(Some(&glider))?;
+    resolve_plan(&plan, Some(&glider), vehicle.as_ref())?;
     transition(
         &state,
         &caller,
@@ -698,100 +703,6 @@ pub async fn end(
     .await
 }
 
-/// Applies amendments to a plan; `flown` segments (before the glider's) may not change.
-pub fn apply_amendments(
-    plan: &MissionPlan,
-    operations: &[Amendment],
-    flown: usize,
-) -> Result<MissionPlan, Problem> {
-    let mut plan = plan.clone();
-    if plan.segments.is_empty() {
-        // A plan that leaves its segments out flies the ones it implies: written out, they can
-        // be amended like any others.
-        plan.segments = plan
-            .segments_to_fly("plan")
-            .map_err(|e| Problem::invalid(&format!("plan.{}", e.field), e.message))?;
-    }
-    for (i, op) in operations.iter().enumerate() {
-        let field = |name: &str| format!("operations[{i}].{name}");
-        let check_segment = |name: &str, k: usize, plan: &MissionPlan| {
-            if k >= plan.segments.len() {
-                Err(Problem::invalid(
-                    &field(name),
-                    format!(
-                        "segment {k} does not exist: the plan has {}",
-                        plan.segments.len()
-                    ),
-                ))
-            } else if k < flown {
-                Err(Problem::invalid(
-                    &field(name),
-                    format!(
-                        "segment {k} has already been flown (the glider is on segment {flown})"
-                    ),
-                ))
-            } else {
-                Ok(())
-            }
-        };
-        match op {
-            Amendment::InsertWaypoint { segment, waypoint } => {
-                check_segment("segment", *segment, &plan)?;
-                plan.waypoints.push(waypoint.clone());
-                let new = WaypointRef::Index(plan.waypoints.len() - 1);
-                let old = plan.segments[*segment].clone();
-                plan.segments[*segment].to = new.clone();
-                plan.segments
-                    .insert(segment + 1, Segment { from: new, ..old });
-            }
-            Amendment::SkipWaypoint { segment } => {
-                check_segment("segment", *segment, &plan)?;
-                if segment + 1 < plan.segments.len() {
-                    let next = plan.segments.remove(segment + 1);
-                    plan.segments[*segment].to = next.to;
-                } else if plan.segments.len() > 1 {
-                    plan.segments.remove(*segment);
-                } else {
-                    return Err(Problem::invalid(
-                        &field("segment"),
-                        "cannot skip the only waypoint of the plan: end the mission instead",
-                    ));
-                }
-            }
-            Amendment::SetProfiles {
-                from_segment,
-                navigation_profile,
-                payload_profile,
-            } => {
-                check_segment("from_segment", *from_segment, &plan)?;
-                if navigation_profile.is_none() && payload_profile.is_none() {
-                    return Err(Problem::invalid(
-                        &field("navigation_profile"),
-                        "give a navigation_profile, a payload_profile or both",
-                    ));
-                }
-                for s in &mut plan.segments[*from_segment..] {
-                    if let Some(n) = navigation_profile {
-                        s.navigation_profile = n.clone();
-                    }
-                    if let Some(p) = payload_profile {
-                        s.payload_profile = p.clone();
-                    }
-                }
-            }
-            Amendment::AddNavigationProfile { profile } => {
-                plan.navigation_profiles.retain(|p| p.name != profile.name);
-                plan.navigation_profiles.push(profile.clone());
-            }
-            Amendment::AddPayloadProfile { profile } => {
-                plan.payload_profiles.retain(|p| p.name != profile.name);
-                plan.payload_profiles.push(profile.clone());
-            }
-        }
-    }
-    Ok(plan)
-}
-
 #[utoipa::path(post, path = "/v1/missions/{id}/amendments", operation_id = "amend_mission", tag = "missions",
     request_body = AmendmentRequest, security(("bearer" = [])),
     params(("id" = String, Path, description = "Mission id")),
@@ -819,9 +730,12 @@ pub async fn amend(
     let flown = state
         .latest_forecast(&id)
         .await?
-        .map_or(0, |f| f.model.segment);
-    let amended = apply_amendments(&ctx.plan, &body.operations, flown)?;
-    let (_, resolved) = resolve_plan(&amended, ctx.glider.as_ref(), &ctx.vehicle)?;
+        .map_or(0, |f| f.model().segment);
+    let operations: Vec<crate::mission::amendments::Amendment> =
+        body.operations.iter().cloned().map(Into::into).collect();
+    let amended = crate::mission::amendments::apply_amendments(&ctx.plan, &operations, flown)
+        .map_err(|e| Problem::invalid(&e.path(), e.message))?;
+    let (_, resolved) = resolve_plan(&amended, ctx.glider.as_ref(), ctx.vehicle.as_ref())?;
     let unchecked_waypoints = checked_against_seabed(&state, &resolved).await?;
     let record = serde_json::json!({
         "reason": body.reason,
@@ -844,7 +758,10 @@ pub async fn amend(
             "mission {id} changed while this amendment was checked; try again"
         )));
     }
-    let forecast = state.replan(&id, "amendment", None).await?.map(|f| f.view);
+    let forecast = state
+        .replan(&id, "amendment", None)
+        .await?
+        .map(|f| ForecastView::of(&f));
     let m = find_mission(&state, &id).await?;
     Ok(Json(AmendmentResult {
         mission: mission_view(&state, m).await?,
@@ -952,136 +869,4 @@ pub async fn events(
             })
             .collect(),
     ))
-}
-
-#[utoipa::path(get, path = "/v1/missions/{id}/forecast", operation_id = "get_latest_forecast", tag = "forecasts", security(("bearer" = [])),
-    params(("id" = String, Path, description = "Mission id")),
-    responses((status = 200, description = "The newest forecast", body = ForecastView),
-        (status = 401, description = "No or unknown token", body = Problem),
-        (status = 403, description = "An ingest token", body = Problem),
-        (status = 404, description = "No such mission, or not started", body = Problem)))]
-pub async fn forecast(
-    State(state): State<AppState>,
-    caller: Caller,
-    PathId(id): PathId,
-) -> ApiResult<Json<ForecastView>> {
-    caller.require_pilot()?;
-    find_mission(&state, &id).await?;
-    let f = state
-        .latest_forecast(&id)
-        .await?
-        .ok_or_else(|| Problem::not_found(format!("mission {id} has no forecast yet: start it")))?;
-    Ok(Json(f.view))
-}
-
-#[utoipa::path(get, path = "/v1/missions/{id}/forecasts", operation_id = "list_forecasts", tag = "forecasts", security(("bearer" = [])),
-    params(("id" = String, Path, description = "Mission id")),
-    responses((status = 200, description = "Every forecast, oldest first", body = [ForecastSummary]),
-        (status = 401, description = "No or unknown token", body = Problem),
-        (status = 403, description = "An ingest token", body = Problem),
-        (status = 404, description = "No such mission", body = Problem)))]
-pub async fn forecasts(
-    State(state): State<AppState>,
-    caller: Caller,
-    PathId(id): PathId,
-) -> ApiResult<Json<Vec<ForecastSummary>>> {
-    caller.require_pilot()?;
-    find_mission(&state, &id).await?;
-    let rows = state.store.forecasts(&id).await?;
-    let mut out = Vec::with_capacity(rows.len());
-    for r in rows {
-        let f: crate::service::engine::StoredForecast = from_json("forecast", &r.body)?;
-        out.push(ForecastSummary {
-            id: r.id,
-            created_at: r.created_at,
-            trigger: r.trigger,
-            surfacing_id: r.surfacing_id,
-            plan_version: r.plan_version,
-            end_time: f.view.end.time.clone(),
-            end_energy_left_percent: f.view.end.end.energy_left_percent,
-            plan_complete: f.view.end.end.plan_complete,
-            warnings: f.view.warnings.len(),
-        });
-    }
-    Ok(Json(out))
-}
-
-#[utoipa::path(get, path = "/v1/missions/{id}/track", operation_id = "get_mission_track", tag = "forecasts", security(("bearer" = [])),
-    params(("id" = String, Path, description = "Mission id"), TrackQuery),
-    responses((status = 200, description = "GeoJSON FeatureCollection: the observed track and the latest forecast tracks", content_type = "application/geo+json", body = Object),
-        (status = 401, description = "No or unknown token", body = Problem),
-        (status = 403, description = "An ingest token", body = Problem),
-        (status = 404, description = "No such mission", body = Problem)))]
-pub async fn track(
-    State(state): State<AppState>,
-    caller: Caller,
-    PathId(id): PathId,
-    QueryParams(q): QueryParams<TrackQuery>,
-) -> ApiResult<axum::response::Response> {
-    use axum::response::IntoResponse;
-    use geojson::{Feature, FeatureCollection, Geometry, JsonObject, Value};
-    caller.require_pilot()?;
-    find_mission(&state, &id).await?;
-    let surfacings = state.store.surfacings(&id).await?;
-    let observed: Vec<Vec<f64>> = surfacings
-        .iter()
-        .filter(|s| s.flag.is_none())
-        .map(|s| vec![s.lon_deg, s.lat_deg])
-        .collect();
-    let mut features = Vec::new();
-    let mut props = JsonObject::new();
-    props.insert("kind".into(), "observed".into());
-    props.insert("surfacings".into(), observed.len().into());
-    features.push(Feature {
-        geometry: match observed.len() {
-            0 => None,
-            1 => Some(Geometry::new(Value::Point(observed[0].clone()))),
-            _ => Some(Geometry::new(Value::LineString(observed))),
-        },
-        properties: Some(props),
-        ..Default::default()
-    });
-    let rows = state.store.forecasts(&id).await?;
-    let keep = q.forecasts.unwrap_or(10).min(1000);
-    for r in rows.iter().rev().take(keep).rev() {
-        let f: crate::service::engine::StoredForecast = from_json("forecast", &r.body)?;
-        let line: Vec<Vec<f64>> = f.track.iter().map(|p| vec![p[2], p[1]]).collect();
-        let mut props = JsonObject::new();
-        props.insert("kind".into(), "forecast".into());
-        props.insert("forecast_id".into(), r.id.clone().into());
-        props.insert("created_at".into(), r.created_at.clone().into());
-        props.insert("trigger".into(), r.trigger.clone().into());
-        props.insert(
-            "times".into(),
-            serde_json::Value::from(
-                f.track
-                    .iter()
-                    .map(|p| crate::report::rfc3339(p[0]))
-                    .collect::<Vec<_>>(),
-            ),
-        );
-        props.insert(
-            "battery_left_percent".into(),
-            serde_json::Value::from(f.track.iter().map(|p| p[3]).collect::<Vec<_>>()),
-        );
-        features.push(Feature {
-            geometry: Some(Geometry::new(if line.len() == 1 {
-                Value::Point(line[0].clone())
-            } else {
-                Value::LineString(line)
-            })),
-            properties: Some(props),
-            ..Default::default()
-        });
-    }
-    let fc = FeatureCollection {
-        bbox: None,
-        features,
-        foreign_members: None,
-    };
-    Ok((
-        [(axum::http::header::CONTENT_TYPE, "application/geo+json")],
-        fc.to_string(),
-    )
-        .into_response())
 }

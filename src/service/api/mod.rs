@@ -2,6 +2,7 @@
 //! core's types and answers JSON (errors as problem+json).
 
 pub mod datasets;
+pub mod forecasts;
 pub mod gliders;
 pub mod missions;
 pub mod simulations;
@@ -13,46 +14,42 @@ pub mod tokens;
 mod bodies_under_fuzzing;
 
 use super::AppState;
-use axum::Router;
-use axum::routing::{get, post};
+use utoipa_axum::router::{OpenApiRouter, UtoipaMethodRouterExt};
+use utoipa_axum::routes;
 
-/// The `/v1` routes; telemetry files may be larger than other bodies (`telemetry_max_bytes`).
-pub fn routes(telemetry_max_bytes: usize) -> Router<AppState> {
-    Router::new()
-        .route("/tokens", post(tokens::create).get(tokens::list))
-        .route("/tokens/{id}", axum::routing::delete(tokens::revoke))
-        .route("/gliders", post(gliders::register).get(gliders::list))
-        .route("/gliders/{id}", get(gliders::get))
-        .route(
-            "/gliders/{id}/surfacings",
-            post(surfacings::post).get(surfacings::list),
+/// The `/v1` routes, each registered once: its path and method come from the handler's
+/// `#[utoipa::path]`, which also documents it (the OpenAPI document is this router's). Telemetry
+/// files may be larger than other bodies (`telemetry_max_bytes`).
+pub fn routes(telemetry_max_bytes: usize) -> OpenApiRouter<AppState> {
+    OpenApiRouter::with_openapi(<super::openapi::ApiDoc as utoipa::OpenApi>::openapi())
+        .routes(routes!(tokens::create, tokens::list))
+        .routes(routes!(tokens::revoke))
+        .routes(routes!(gliders::register, gliders::list))
+        .routes(routes!(gliders::get))
+        .routes(routes!(surfacings::post, surfacings::list))
+        .routes(
+            routes!(telemetry::post)
+                .layer(axum::extract::DefaultBodyLimit::max(telemetry_max_bytes)),
         )
-        .route(
-            "/gliders/{id}/telemetry",
-            post(telemetry::post).layer(axum::extract::DefaultBodyLimit::max(telemetry_max_bytes)),
-        )
-        .route("/missions", post(missions::create).get(missions::list))
-        .route("/missions/{id}", get(missions::get))
-        .route("/missions/{id}/assign", post(missions::assign))
-        .route("/missions/{id}/start", post(missions::start))
-        .route("/missions/{id}/pause", post(missions::pause))
-        .route("/missions/{id}/end", post(missions::end))
-        .route("/missions/{id}/amendments", post(missions::amend))
-        .route("/missions/{id}/plans", get(missions::plans))
-        .route("/missions/{id}/plans/{version}", get(missions::plan))
-        .route("/missions/{id}/events", get(missions::events))
-        .route("/missions/{id}/forecast", get(missions::forecast))
-        .route("/missions/{id}/forecasts", get(missions::forecasts))
-        .route("/missions/{id}/track", get(missions::track))
-        .route(
-            "/simulations",
-            post(simulations::create).get(simulations::list),
-        )
-        .route("/simulations/{id}", get(simulations::get))
-        .route("/simulations/{id}/cancel", post(simulations::cancel))
-        .route("/datasets", post(datasets::register).get(datasets::list))
-        .route("/datasets/{id}", get(datasets::get))
-        .route("/jobs", get(datasets::jobs))
+        .routes(routes!(missions::create, missions::list))
+        .routes(routes!(missions::get))
+        .routes(routes!(missions::assign))
+        .routes(routes!(missions::start))
+        .routes(routes!(missions::pause))
+        .routes(routes!(missions::end))
+        .routes(routes!(missions::amend))
+        .routes(routes!(missions::plans))
+        .routes(routes!(missions::plan))
+        .routes(routes!(missions::events))
+        .routes(routes!(forecasts::forecast))
+        .routes(routes!(forecasts::forecasts))
+        .routes(routes!(forecasts::track))
+        .routes(routes!(simulations::create, simulations::list))
+        .routes(routes!(simulations::get))
+        .routes(routes!(simulations::cancel))
+        .routes(routes!(datasets::register, datasets::list))
+        .routes(routes!(datasets::get))
+        .routes(routes!(datasets::jobs))
 }
 
 /// Checks a latitude/longitude pair, naming the field.

@@ -46,7 +46,7 @@ pub async fn create(
     let id = state
         .store
         .enqueue_job(
-            "simulation",
+            crate::store::jobs::JobKind::Simulation,
             &payload.to_string(),
             &crate::service::now_rfc3339(),
         )
@@ -64,7 +64,7 @@ async fn find(state: &AppState, id: &str) -> ApiResult<crate::store::jobs::JobRo
         .store
         .job(id)
         .await?
-        .filter(|j| j.kind == "simulation")
+        .filter(|j| j.kind() == Some(crate::store::jobs::JobKind::Simulation))
         .ok_or_else(|| Problem::not_found(format!("no simulation {id}")))
 }
 
@@ -74,7 +74,10 @@ async fn find(state: &AppState, id: &str) -> ApiResult<crate::store::jobs::JobRo
         (status = 403, description = "An ingest token", body = Problem)))]
 pub async fn list(State(state): State<AppState>, caller: Caller) -> ApiResult<Json<Vec<JobView>>> {
     caller.require_pilot()?;
-    let rows = state.store.jobs(Some("simulation")).await?;
+    let rows = state
+        .store
+        .jobs(Some(crate::store::jobs::JobKind::Simulation))
+        .await?;
     Ok(Json(
         rows.into_iter()
             .map(JobView::from_row)

@@ -1,33 +1,28 @@
 //! `POST /v1/gliders/{id}/surfacings`: a glider at the surface, answered with the heading to
 //! steer and the forecast of the rest of its mission.
 //!
-//! A report is identified by what the glider measured (time, fix, dive) and the mission it is
-//! posted to, so a retransmission finds the first copy and gets the same answer, while the same
-//! fix posted after the glider's mission changed is the new mission's. Whether a report may move the model is the
-//! internal model's call ([`crate::supervision::judge`]): a late, repeated, implausible or
-//! mistimed report is stored, flagged and answered with the forecast in force. The same path
-//! takes the surfacings that telemetry files carry ([`take_report`]).
+//! This module checks what a glider posts, field by field, and answers; taking the report
+//! (judging, assimilating, forecasting, storing) is the engine's
+//! ([`crate::service::engine::reports`]), shared with the surfacings that telemetry files carry.
 
+use super::forecasts::ForecastView;
 use super::{check_position, parse_time};
-use crate::geo::GeoPoint;
 use crate::service::AppState;
 use crate::service::auth::Caller;
-use crate::service::engine::{ForecastView, LastCycleView, MissionContext, StoredForecast};
+use crate::service::engine::reports::{Report, report_key, stored, take_report};
 use crate::service::extract::{JsonBody, PathId};
 use crate::service::problem::{ApiResult, Problem};
 use crate::store::gliders::GliderRow;
-use crate::store::surfacings::{Recorded, SurfacingRow};
-use crate::store::{from_json, new_id, to_json};
-use crate::supervision::judge::{MissionWindow, UsedFix, Verdict, judge_fix};
-use crate::supervision::{EnergyReading, Fix, ModelState};
+use crate::store::surfacings::SurfacingRow;
+use crate::store::{from_json, to_json};
+use crate::supervision::judge::Verdict;
+use crate::supervision::{EnergyReading, Fix};
 use crate::vehicle::Vehicle;
-use crate::vehicle::telemetry::MeasuredDive;
 use axum::Json;
 use axum::extract::State;
 use axum::http::{HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 use utoipa::ToSchema;
 
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
@@ -126,21 +121,6 @@ impl SurfacingView {
 pub struct SurfacingAnswer {
     pub surfacing: SurfacingView,
     pub forecast: ForecastView,
-}
-
-/// Identifies a report across retransmissions.
-fn report_key(time_s: f64, p: GeoPoint, dive: u32) -> String {
-    let text = format!(
-        "{}|{:.7}|{:.7}|{dive}",
-        (time_s * 1000.0).round() as i64,
-        p.lat_deg,
-        p.lon_deg
-    );
-    Sha256::digest(text.as_bytes())
-        .iter()
-        .take(16)
-        .map(|b| format!("{b:02x}"))
-        .collect()
 }
 
 /// A report checked field by field, as the model uses it.
@@ -348,33 +328,6 @@ pub(crate) fn check(
     })
 }
 
-/// The fixes the model has used: the stored reports not set aside, and the model's last fix
-/// (the launch, before any report).
-fn used_fixes(history: &[SurfacingRow], model: &ModelState) -> Vec<UsedFix> {
-    let reports: Vec<UsedFix> = history
-        .iter()
-        .filter(|s| s.flag.is_none())
-        .map(|s| UsedFix {
-            time_s: s.time_s,
-            position: GeoPoint::new(s.lat_deg, s.lon_deg),
-            dive: s.dive.clamp(0, u32::MAX as i64) as u32,
-            reported: true,
-        })
-        .collect();
-    model
-        .last_fix
-        .iter()
-        .map(|f| UsedFix {
-            time_s: f.time_s,
-            position: f.position,
-            dive: f.dive,
-            // The model's fix is a report's unless no report was used yet (the launch).
-            reported: !reports.is_empty(),
-        })
-        .chain(reports.iter().copied())
-        .collect()
-}
-
 pub(crate) fn answer(
     row: &SurfacingRow,
     forecast: ForecastView,
@@ -439,14 +392,18 @@ pub async fn post(
         ctx,
         Report {
             fix: checked.fix,
-            body: checked.body,
+            body_json: to_json(&checked.body),
             dive: None,
             surface_time_s: None,
             surface_ballast_cc: None,
         },
     )
     .await?;
-    answer(&taken.row, taken.view, taken.duplicate)
+    answer(
+        &taken.row,
+        ForecastView::of(&taken.forecast),
+        taken.duplicate,
+    )
 }
 
 /// The mission a glider's reports go to: the one it flies, else the one whose plan it just
@@ -496,7 +453,7 @@ async fn retransmitted_after_the_end(
     match state.store.surfacing_by_key(&ctx.mission.id, &key).await? {
         Some(first) => {
             let taken = stored(state, first).await?;
-            answer(&taken.row, taken.view, true)
+            answer(&taken.row, ForecastView::of(&taken.forecast), true)
         }
         None => Err(refused(why)),
     }
@@ -520,192 +477,6 @@ pub(crate) async fn ingest_glider(
     caller.require_ingest_for(&row.id)?;
     tracing::Span::current().record("glider", row.id.as_str());
     Ok(row)
-}
-
-/// A report ready for the model: the checked fix, what is stored of it, and what a telemetry
-/// file adds (the dive flown after the fix, the time the glider spent at the surface).
-pub(crate) struct Report {
-    pub fix: Fix,
-    pub body: SurfacingBody,
-    pub dive: Option<MeasuredDive>,
-    pub surface_time_s: Option<f64>,
-    pub surface_ballast_cc: Option<f64>,
-}
-
-/// What became of a report.
-pub(crate) struct Taken {
-    pub row: SurfacingRow,
-    pub view: ForecastView,
-    /// The same report was stored before: this is the answer it got then.
-    pub duplicate: bool,
-}
-
-/// The stored answer of a stored report.
-async fn stored(state: &AppState, row: SurfacingRow) -> ApiResult<Taken> {
-    let forecast_id = row
-        .forecast_id
-        .as_deref()
-        .ok_or_else(|| Problem::internal("a stored surfacing without its answer"))?;
-    let f = state
-        .store
-        .forecast(forecast_id)
-        .await?
-        .ok_or_else(|| Problem::internal("a surfacing's forecast is missing"))?;
-    let f: StoredForecast = from_json("forecast", &f.body)?;
-    Ok(Taken {
-        row,
-        view: f.view,
-        duplicate: true,
-    })
-}
-
-/// Judges a report for the glider's mission, moves the model with it if it is usable, and
-/// stores it with its answer (the new forecast, or the one in force).
-pub(crate) async fn take_report(
-    state: &AppState,
-    glider: &GliderRow,
-    mut ctx: MissionContext,
-    report: Report,
-) -> ApiResult<Taken> {
-    let fix = report.fix;
-    let key = report_key(fix.time_s, fix.position, fix.dive);
-    if let Some(first) = state.store.surfacing_by_key(&ctx.mission.id, &key).await? {
-        return stored(state, first).await;
-    }
-    // One surfacing of a mission at a time on this server; the revision check in the store
-    // covers other servers.
-    let lock = state.engine.mission_lock(&ctx.mission.id);
-    let _guard = lock.lock().await;
-    for _ in 0..8 {
-        if let Some(first) = state.store.surfacing_by_key(&ctx.mission.id, &key).await? {
-            return stored(state, first).await;
-        }
-        let mission = state
-            .store
-            .mission(&ctx.mission.id)
-            .await?
-            .ok_or_else(|| Problem::not_found("the mission disappeared"))?;
-        let flown = mission.status().is_flown();
-        if !flown && !state.store.takes_reports_after_completion(&mission).await? {
-            return Err(Problem::conflict(format!(
-                "mission {} is {}: it takes no more surfacings",
-                mission.id, mission.status
-            )));
-        }
-        let revision = mission.revision;
-        // The plan is parsed and resolved again only when an amendment or an assignment
-        // changed it since.
-        if mission.plan_version != ctx.mission.plan_version
-            || mission.glider_id != ctx.mission.glider_id
-        {
-            ctx = state.mission_context(mission).await?;
-        } else {
-            ctx.mission = mission;
-        }
-        let history = state.store.surfacings(&ctx.mission.id).await?;
-        let latest = state.latest_forecast(&ctx.mission.id).await?;
-        let model = latest
-            .as_ref()
-            .map(|f| f.model.clone())
-            .unwrap_or_else(|| ModelState::new(state.config.model_priors()));
-        let plan = &ctx.resolved;
-        let window = MissionWindow {
-            start_s: plan.start_time_s,
-            end_s: plan.start_time_s + plan.limits.max_duration_days * 86_400.0,
-            expected_cycle_s: model.next_cycle.map(|c| c.duration_s),
-        };
-        let verdict = judge_fix(
-            fix.time_s,
-            fix.position,
-            fix.dive,
-            &used_fixes(&history, &model),
-            &window,
-            &model.priors.limits,
-        );
-        let flag = verdict.flag();
-        let surfacing_id = new_id();
-        let (forecast_row, view) = match (&flag, &latest) {
-            (None, _) => {
-                let mut model = model.clone();
-                let observation = model.assimilate(plan, &fix);
-                if report.surface_time_s.is_some() || report.surface_ballast_cc.is_some() {
-                    model
-                        .learned()
-                        .add_surfacing(report.surface_time_s, report.surface_ballast_cc);
-                }
-                if let Some(d) = &report.dive {
-                    model.record_dive(d.clone());
-                }
-                let (stored, row) = state
-                    .compute_forecast(
-                        &ctx,
-                        model,
-                        Some(LastCycleView::from(observation)),
-                        "surfacing",
-                        Some(surfacing_id.clone()),
-                        None,
-                    )
-                    .await?;
-                (Some(row), stored.view)
-            }
-            (Some(_), Some(latest)) => (None, latest.view.clone()),
-            (Some(why), None) => {
-                return Err(Problem::conflict(format!(
-                    "the mission has no forecast to answer with yet, and this report is not used: {why}"
-                )));
-            }
-        };
-        let row = SurfacingRow {
-            id: surfacing_id,
-            glider_id: glider.id.clone(),
-            mission_id: ctx.mission.id.clone(),
-            report_key: key.clone(),
-            time_s: fix.time_s,
-            dive: fix.dive as i64,
-            lat_deg: fix.position.lat_deg,
-            lon_deg: fix.position.lon_deg,
-            report: to_json(&report.body),
-            flag,
-            forecast_id: Some(
-                forecast_row
-                    .as_ref()
-                    .map_or(view.id.clone(), |f| f.id.clone()),
-            ),
-            received_at: crate::service::now_rfc3339(),
-        };
-        // A used fix from which no segment is left to fly (it validated the last waypoint)
-        // completes the plan.
-        let completes_plan = (flown && row.flag.is_none() && view.steering.is_none()).then(|| {
-            format!(
-                "dive {}'s fix at {} completed the plan",
-                fix.dive,
-                crate::report::rfc3339(fix.time_s)
-            )
-        });
-        match state
-            .store
-            .record_surfacing(
-                revision,
-                &row,
-                forecast_row.as_ref(),
-                completes_plan.as_deref(),
-            )
-            .await?
-        {
-            Recorded::Stored => {
-                return Ok(Taken {
-                    row,
-                    view,
-                    duplicate: false,
-                });
-            }
-            Recorded::Duplicate(first) => return stored(state, *first).await,
-            Recorded::Stale => continue,
-        }
-    }
-    Err(Problem::conflict(
-        "the mission kept changing while this surfacing was processed; send it again",
-    ))
 }
 
 #[utoipa::path(get, path = "/v1/gliders/{id}/surfacings", operation_id = "list_surfacings", tag = "surfacings", security(("bearer" = [])),

@@ -12,10 +12,11 @@
 //! - a payload file's CTD gives the water's density profile, which the trim and the forecast's
 //!   glides use.
 
-use super::surfacings::{PositionBody, Report, SurfacingBody, SurfacingView, check, take_report};
+use super::forecasts::ForecastView;
+use super::surfacings::{PositionBody, SurfacingBody, SurfacingView, check};
 use crate::service::AppState;
 use crate::service::auth::Caller;
-use crate::service::engine::ForecastView;
+use crate::service::engine::reports::{Report, take_report};
 use crate::service::extract::{PathId, QueryParams};
 use crate::service::problem::{ApiResult, Problem};
 use crate::store::telemetry::TelemetryRow;
@@ -121,7 +122,7 @@ async fn stored_answer(state: &AppState, row: &TelemetryRow) -> ApiResult<Respon
         None => None,
     }
     .ok_or_else(|| Problem::internal("a stored telemetry file without its answer"))?;
-    let forecast: crate::service::engine::StoredForecast = from_json("forecast", &forecast.body)?;
+    let forecast = crate::store::forecast_record::ForecastRecord::from_json(&forecast.body)?;
     let surfacing = match &row.surfacing_id {
         Some(id) => state
             .store
@@ -139,7 +140,7 @@ async fn stored_answer(state: &AppState, row: &TelemetryRow) -> ApiResult<Respon
         TelemetryAnswer {
             file: file_view(row)?,
             surfacing,
-            forecast: forecast.view,
+            forecast: ForecastView::of(&forecast),
         },
     ))
 }
@@ -271,7 +272,7 @@ pub async fn post(
                         ctx,
                         Report {
                             fix: checked.fix,
-                            body: checked.body,
+                            body_json: to_json(&checked.body),
                             dive: cycle.dive.clone(),
                             surface_time_s: cycle.surface_time_s,
                             surface_ballast_cc: cycle.surface_ballast_cc,
@@ -279,7 +280,11 @@ pub async fn post(
                     )
                     .await?;
                     let view = SurfacingView::from_row(&taken.row)?;
-                    (to_json(&summary), Some(view), taken.view)
+                    (
+                        to_json(&summary),
+                        Some(view),
+                        ForecastView::of(&taken.forecast),
+                    )
                 }
                 None => {
                     let dive = cycle.dive.clone();
@@ -297,7 +302,7 @@ pub async fn post(
                             }
                         })
                         .await?;
-                    (to_json(&summary), None, stored.view)
+                    (to_json(&summary), None, ForecastView::of(&stored))
                 }
             }
         }
@@ -320,7 +325,7 @@ pub async fn post(
                     model.learned().add_densities(&densities);
                 })
                 .await?;
-            (to_json(&summary), None, stored.view)
+            (to_json(&summary), None, ForecastView::of(&stored))
         }
     };
     let row = TelemetryRow {

@@ -1,0 +1,119 @@
+//! The datasets a forecast flies through: the newest registered one covering the glider, loaded
+//! once per server and kept; still water and a deep ocean where none covers it.
+
+use super::error::{EngineError, EngineResult};
+use crate::env::analytic::{DeepOcean, UniformCurrent};
+use crate::env::grid::{GridBathymetry, GridCurrentField};
+use crate::env::netcdf::bathymetry::load_bathymetry;
+use crate::env::netcdf::currents::{Window, load_currents};
+use crate::env::{Bathymetry, Current, CurrentField};
+use crate::geo::GeoPoint;
+use crate::service::AppState;
+use crate::store::datasets::DatasetRow;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// A dataset loaded into memory.
+pub(crate) enum Loaded {
+    Currents(GridCurrentField),
+    Bathymetry(GridBathymetry),
+}
+
+/// Still water and deep ocean where no dataset covers the glider.
+static STILL_WATER: UniformCurrent = UniformCurrent(Current::ZERO);
+
+/// The loaded datasets as the core's fields.
+pub(super) fn environment<'a>(
+    currents: Option<&'a Loaded>,
+    bathymetry: Option<&'a Loaded>,
+) -> (&'a dyn CurrentField, &'a dyn Bathymetry) {
+    let field: &dyn CurrentField = match currents {
+        Some(Loaded::Currents(f)) => f,
+        _ => &STILL_WATER,
+    };
+    let seabed: &dyn Bathymetry = match bathymetry {
+        Some(Loaded::Bathymetry(b)) => b,
+        _ => &DeepOcean,
+    };
+    (field, seabed)
+}
+
+impl AppState {
+    /// The seabed at `position` in the newest bathymetry dataset covering it (for checking
+    /// waypoints outside a forecast), or `None` where none does.
+    pub(crate) async fn sounding(
+        &self,
+        time_s: f64,
+        position: GeoPoint,
+    ) -> EngineResult<Option<crate::mission::seabed::Sounding>> {
+        let Some((row, loaded)) = self.dataset("bathymetry", time_s, position).await? else {
+            return Ok(None);
+        };
+        let (_, seabed) = environment(None, Some(&loaded));
+        Ok(seabed
+            .seabed_depth_m(position)
+            .map(|depth_m| crate::mission::seabed::Sounding {
+                depth_m,
+                source: format!("bathymetry dataset `{}`", row.name),
+            }))
+    }
+
+    /// The newest registered dataset of `kind` covering the point and time, loaded. A dataset
+    /// that cannot be loaded (its file gone or broken) is marked failed, with the reason, and
+    /// the next newest is used, down to none (still water, deep ocean).
+    pub(super) async fn dataset(
+        &self,
+        kind: &str,
+        time_s: f64,
+        position: GeoPoint,
+    ) -> EngineResult<Option<(DatasetRow, Arc<Loaded>)>> {
+        for _ in 0..8 {
+            let Some(row) = self
+                .store
+                .newest_dataset_covering(kind, time_s, position.lat_deg, position.lon_deg)
+                .await?
+            else {
+                return Ok(None);
+            };
+            if let Some(loaded) = self.engine.cached(&row.id) {
+                return Ok(Some((row, loaded)));
+            }
+            let path = PathBuf::from(row.local_path.clone().unwrap_or_else(|| row.source.clone()));
+            let r = row.clone();
+            let loaded = tokio::task::spawn_blocking(move || -> Result<Loaded, String> {
+                match r.kind.as_str() {
+                    "currents" => load_currents(
+                        &[path],
+                        r.east_var.as_deref(),
+                        r.north_var.as_deref(),
+                        Window {
+                            region: None,
+                            time: None,
+                        },
+                    )
+                    .map(|(f, _)| Loaded::Currents(f))
+                    .map_err(|e| e.to_string()),
+                    _ => load_bathymetry(&path, r.variable.as_deref(), None)
+                        .map(|(b, _)| Loaded::Bathymetry(b))
+                        .map_err(|e| e.to_string()),
+                }
+            })
+            .await
+            .map_err(|e| EngineError::Internal(e.to_string()))?;
+            match loaded {
+                Ok(loaded) => {
+                    let loaded = Arc::new(loaded);
+                    self.engine.keep(&row.id, loaded.clone());
+                    return Ok(Some((row, loaded)));
+                }
+                Err(e) => {
+                    tracing::error!(dataset = %row.id, name = %row.name, error = %e, "dataset cannot be loaded: marked failed");
+                    self.store
+                        .dataset_failed(&row.id, &format!("cannot be loaded: {e}"))
+                        .await?;
+                }
+            }
+        }
+        Ok(None)
+    }
+}
