@@ -12,9 +12,9 @@ use glidepath::dive::NoSteps;
 use glidepath::env::Environment;
 use glidepath::env::analytic::{DeepOcean, UniformCurrent};
 use glidepath::geo::{GeoPoint, distance_and_bearing};
+use glidepath::mission::seaexplorer::msn::{MsnOptions, MsnPlan, read_msn};
 use glidepath::mission::{MissionState, StopReason, run_mission};
 use glidepath::vehicle::seaexplorer::SeaExplorer;
-use glidepath::vehicle::seaexplorer::msn::{MsnOptions, MsnPlan, read_msn};
 use std::path::PathBuf;
 use std::process::{Command, Output};
 

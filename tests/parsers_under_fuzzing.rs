@@ -4,10 +4,11 @@
 //! something, never panic, and 10⁴ cases each (`GLIDEPATH_FUZZ_CASES` to change) run in seconds.
 
 use glidepath::geo::GeoPoint;
+use glidepath::mission::seaexplorer::msn::{MsnOptions, read_msn};
+use glidepath::mission::seaexplorer::seapayload;
 use glidepath::mission::{MissionPlan, PlanFormat};
 use glidepath::vehicle::seaexplorer::SeaExplorer;
-use glidepath::vehicle::seaexplorer::formats::{decode_log, gli, pld, seapayload};
-use glidepath::vehicle::seaexplorer::msn::{MsnOptions, read_msn};
+use glidepath::vehicle::seaexplorer::formats::{decode_log, gli, pld};
 use proptest::prelude::*;
 use std::sync::OnceLock;
 

@@ -33,7 +33,7 @@ pub(super) fn read_plan_with(
     msn: &MsnArgs,
     vehicle: &SeaExplorer,
 ) -> Result<(MissionPlan, Vec<String>)> {
-    use glidepath::vehicle::seaexplorer::msn::{MsnError, MsnOptions, read_msn};
+    use glidepath::mission::seaexplorer::msn::{MsnError, MsnOptions, read_msn};
     let origin = path.display().to_string();
     if !is_msn(path) {
         if let Some(flag) = msn.first_given() {
@@ -95,7 +95,7 @@ pub(super) fn read_plan_with(
     options.surface_time_s = msn.surface_time;
     let mut payload_notes = Vec::new();
     if let Some(cfg) = &msn.payload_cfg {
-        use glidepath::vehicle::seaexplorer::formats::seapayload::read_seapayload;
+        use glidepath::mission::seaexplorer::seapayload::read_seapayload;
         let cfg_origin = cfg.display().to_string();
         let text = std::fs::read_to_string(cfg)
             .with_context(|| format!("--payload-cfg: cannot read {cfg_origin}"))?;

@@ -5,6 +5,7 @@
 use crate::mission::plan::{
     MAX_PLAN_NAME_CHARS, NavigationProfile, PayloadProfile, Segment, Waypoint, WaypointRef,
 };
+use crate::mission::seaexplorer::msn::{MsnError, MsnOptions, MsnPlan, read_msn};
 use crate::mission::{MissionPlan, PlanFormat};
 use crate::service::AppState;
 use crate::service::auth::Caller;
@@ -14,7 +15,6 @@ use crate::service::problem::{ApiResult, Problem};
 use crate::store::missions::{MissionEventRow, MissionRow, PlanVersionRow};
 use crate::store::{from_json, new_id, to_json};
 use crate::supervision::{Fix, ModelState};
-use crate::vehicle::seaexplorer::msn::{MsnError, MsnOptions, MsnPlan, read_msn};
 use axum::Json;
 use axum::extract::State;
 use axum::http::StatusCode;

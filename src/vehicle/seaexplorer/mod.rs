@@ -5,7 +5,7 @@
 pub mod calibration;
 pub mod formats;
 pub mod logs;
-pub mod msn;
+pub mod saw;
 pub mod telemetry;
 
 use super::flight::{

@@ -9,7 +9,6 @@
 
 pub mod gli;
 pub mod pld;
-pub mod seapayload;
 
 pub use gli::{NavRecord, nmea_to_degrees, parse_gli};
 pub use pld::{CtdSample, parse_pld1_ctd};
