@@ -8,11 +8,11 @@ pub(super) fn calibrate(
     json: bool,
     vehicle_path: Option<&Path>,
 ) -> Result<()> {
-    use glidepath::vehicle::FlightModel;
     use glidepath::vehicle::seaexplorer::Hydrodynamics;
     use glidepath::vehicle::seaexplorer::calibration::{
-        CalibrationRow, CycleLog, Plausibility, WindowOptions, calibration_windows, evaluate,
-        fit_with,
+        CycleLog, Plausibility, WindowOptions, calibration_windows,
+        dive_mean_modelled_horizontal_speed_mps, fit_with, fix_to_fix_speeds,
+        means_by_mission_and_direction,
     };
     use glidepath::vehicle::seaexplorer::formats::{LogRate, NavRecord};
     let vehicle = load_vehicle(vehicle_path)?;
@@ -41,29 +41,16 @@ pub(super) fn calibrate(
         .iter()
         .map(|l| (l.mission.as_str(), l.cycle, l.records.as_slice()))
         .collect();
-    let fixes = glidepath::vehicle::seaexplorer::calibration::fix_to_fix_speeds(&cycles);
+    let fixes = fix_to_fix_speeds(&cycles);
     let c = fit_with(&configured, &segments, &plausibility)?;
-    // The shipped coefficients with the fitted buoyancy terms, on the windows the fit used:
-    // how well the configuration matches.
-    let used: Vec<_> = c.rows.iter().map(|r| r.segment.clone()).collect();
-    let shipped = evaluate(&configured, &c.buoyancy, &used);
-    let rms_percent = |rows: &[CalibrationRow]| {
-        let e: Vec<f64> = rows
-            .iter()
-            .map(|r| {
-                r.modelled_vertical_speed_mps.map_or(1.0, |w| {
-                    (w - r.segment.vertical_speed_mps) / r.segment.vertical_speed_mps
-                })
-            })
-            .collect();
-        100.0 * (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt()
-    };
+    // How well the configured coefficients match, with the fitted buoyancy terms.
+    let configured_rms_percent = c.rms_error_percent_of(&configured);
     if json {
         println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "fit": c,
-                "configured_rms_error_percent": rms_percent(&shipped),
+                "configured_rms_error_percent": configured_rms_percent,
                 "fix_to_fix": fixes,
                 "duplicates": set.duplicates,
                 "unpaired_payloads": set.unpaired_payloads,
@@ -111,42 +98,19 @@ pub(super) fn calibrate(
         "  {:<10} {:<8} {:>4} {:>6} {:>8} {:>8} {:>8} {:>8} {:>8}",
         "", "", "", "deg", "cc", "m/s", "m/s", "m/s", "deg"
     );
-    let mut groups: Vec<(String, String)> = c
-        .rows
-        .iter()
-        .map(|r| {
-            (
-                r.segment.mission.clone(),
-                format!("{:?}", r.segment.direction).to_lowercase(),
-            )
-        })
-        .collect();
-    groups.sort();
-    groups.dedup();
-    for (mission, phase) in &groups {
-        let rows: Vec<_> = c
-            .rows
-            .iter()
-            .filter(|r| {
-                &r.segment.mission == mission
-                    && &format!("{:?}", r.segment.direction).to_lowercase() == phase
-            })
-            .collect();
-        let mean = |f: &dyn Fn(&CalibrationRow) -> Option<f64>| {
-            let v: Vec<f64> = rows.iter().filter_map(|r| f(r)).collect();
-            v.iter().sum::<f64>() / v.len().max(1) as f64
-        };
+    // A group the model gives no glide shows 0 for the modelled means.
+    for g in means_by_mission_and_direction(&c.rows) {
         println!(
             "  {:<10} {:<8} {:>4} {:>6.1} {:>+8.0} {:>8.3} {:>8.3} {:>8.3} {:>8.2}",
-            mission,
-            phase,
-            rows.len(),
-            mean(&|r| Some(r.segment.pitch_deg)),
-            mean(&|r| Some(r.segment.ballast_cc)),
-            mean(&|r| Some(r.segment.vertical_speed_mps)),
-            mean(&|r| r.modelled_vertical_speed_mps),
-            mean(&|r| r.modelled_horizontal_speed_mps),
-            mean(&|r| r.modelled_angle_of_attack_deg)
+            g.mission,
+            g.direction.name(),
+            g.windows,
+            g.mean_pitch_deg,
+            g.mean_ballast_cc,
+            g.mean_logged_vertical_speed_mps,
+            g.mean_modelled_vertical_speed_mps.unwrap_or(0.0),
+            g.mean_modelled_horizontal_speed_mps.unwrap_or(0.0),
+            g.mean_modelled_angle_of_attack_deg.unwrap_or(0.0)
         );
     }
     let m = &c.model;
@@ -206,14 +170,7 @@ pub(super) fn calibrate(
             sup.excluded_windows
         );
     }
-    let mut at20 = *m;
-    at20.trim_cc = 0.0;
-    at20.ballast_limit_cc = f64::INFINITY;
-    if let Ok(s) = at20.solve(
-        20.0,
-        GlideDirection::Descent,
-        VerticalTarget::VerticalSpeed { mps: 0.2 },
-    ) {
+    if let Ok(s) = c.untrimmed_descent(20.0, 0.2) {
         println!(
             "\n  at 20° and 0.20 m/s: AoA {:.2}°, glide {:.2}°, u {:.3} m/s, net buoyancy {:.0} cc",
             s.angle_of_attack_deg, s.glide_angle_deg, s.horizontal_speed_mps, -s.ballast_cc
@@ -222,17 +179,9 @@ pub(super) fn calibrate(
     // Horizontal speed: the logs measure it only over ground, fix to fix (current included).
     println!("\n  speed over ground, GPS fix to fix (the through-water speed plus the current):");
     for f in &fixes {
-        let u: Vec<(f64, f64)> = c
-            .rows
-            .iter()
-            .filter(|r| r.segment.mission == f.mission && r.segment.cycle == f.cycle)
-            .filter_map(|r| {
-                r.modelled_horizontal_speed_mps
-                    .map(|u| (u, r.segment.duration_s))
-            })
-            .collect();
-        let total: f64 = u.iter().map(|(_, d)| d).sum();
-        let mean_u = u.iter().map(|(u, d)| u * d).sum::<f64>() / total.max(1e-9);
+        // A dive the model gives no glide shows 0.
+        let mean_u =
+            dive_mean_modelled_horizontal_speed_mps(&c.rows, &f.mission, f.cycle).unwrap_or(0.0);
         println!(
             "  {:<10} dive {:>3}: {:>6.2} km in {:>5.2} h towards {:>3.0}°: {:.3} m/s over ground; model {:.3} m/s through water in steady glide",
             f.mission,
@@ -246,9 +195,7 @@ pub(super) fn calibrate(
     }
     println!(
         "  configured model (C_D0 = {:.4}, lift slope = {:.3}) with the fitted buoyancy terms: rms {:.2} %",
-        configured.drag_coefficient_0,
-        configured.lift_slope_per_rad,
-        rms_percent(&shipped)
+        configured.drag_coefficient_0, configured.lift_slope_per_rad, configured_rms_percent
     );
     Ok(())
 }
