@@ -59,6 +59,18 @@ impl Phase {
         }
     }
 
+    /// Where this phase stands in [`Phase::ALL`]: the index of per-phase arrays.
+    pub fn index(self) -> usize {
+        match self {
+            Phase::InflectDown => 0,
+            Phase::Descent => 1,
+            Phase::InflectUp => 2,
+            Phase::Ascent => 3,
+            Phase::Surfacing => 4,
+            Phase::Surface => 5,
+        }
+    }
+
     pub fn from_code(code: u16) -> Option<Phase> {
         Phase::ALL.into_iter().find(|p| p.code() == code)
     }
@@ -228,5 +240,19 @@ pub trait Vehicle: Send + Sync {
         self.battery_packs()
             .iter()
             .find(|p| p.name.eq_ignore_ascii_case(name))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_phase_index_is_its_place_in_all_and_codes_round_trip() {
+        for (i, p) in Phase::ALL.into_iter().enumerate() {
+            assert_eq!(p.index(), i);
+            assert_eq!(Phase::from_code(p.code()), Some(p));
+        }
+        assert_eq!(Phase::from_code(999), None);
     }
 }
