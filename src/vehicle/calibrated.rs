@@ -14,8 +14,8 @@ use crate::vehicle::energy::{BatteryPack, Sensor};
 use crate::vehicle::telemetry::{LoggedGlide, LoggedGlides};
 
 /// `inner`, with every navigation power multiplied by `factor` (the payload's sensor powers
-/// are resolved into the plan, so [`crate::mission::ResolvedPlan::with_payload_power_scaled`]
-/// scales those), and the glides logged in its recent dives when there are any.
+/// are resolved into the mission's plan, which scales them itself: the vehicle level does not
+/// see them), and the glides logged in its recent dives when there are any.
 pub struct AsObserved<'a> {
     pub inner: &'a dyn Vehicle,
     pub factor: f64,
