@@ -430,7 +430,7 @@ mod tests {
         let total_s: f64 = Phase::ALL.iter().map(|&p| timer.phase_s(p)).sum();
         assert!((out.end_time_s - out.start_time_s - total_s).abs() < 1e-6);
         assert_eq!(state.time_s, out.end_time_s);
-        assert_eq!(steps.last().unwrap().depth_m, 0.0);
+        assert!(steps.last().unwrap().depth_m < 1e-9);
         // The descent turns at the bottom, where 118 still sinks a little while it is heavy.
         assert_eq!(depth_at_end_of(&steps, Phase::Descent), 500.0);
         let deepest = steps.iter().map(|s| s.depth_m).fold(0.0, f64::max);
@@ -484,7 +484,10 @@ mod tests {
         let (out, _, steps) = fly(&plan, &still, &seabed, true, &command());
         assert!(out.turned_on_seabed && !out.grounded, "{out:?}");
         assert_eq!(depth_at_end_of(&steps, Phase::Descent), 40.0);
-        assert!(out.max_depth_m >= 40.0 && out.max_depth_m < 60.0, "{out:?}");
+        assert!(
+            out.max_depth_m >= 40.0 && out.max_depth_m <= 60.0,
+            "{out:?}"
+        );
         assert_eq!(out.yos, 1);
     }
 

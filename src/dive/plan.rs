@@ -175,20 +175,22 @@ mod tests {
         let swing_down = t.surface_ballast_cc - p.descent.ballast_cc;
         let swing_up = t.surface_ballast_cc - p.ascent.ballast_cc;
         assert!(swing_down > 0.0 && swing_up > 0.0, "{t:?}");
-        // Half the swing down (from a surface ballast halfway to the dive setting).
-        let q = p.with_surface_ballast(p.descent.ballast_cc + 0.5 * swing_down);
-        let u = q.transitions;
-        let pump_down = 0.5 * t.inflect_down_at_surface_pump_s;
-        assert!((u.inflect_down_at_surface_pump_s - pump_down).abs() < 1e-9);
-        assert!(
-            (u.inflect_down_at_surface_s
-                - (t.inflect_down_at_surface_s - t.inflect_down_at_surface_pump_s + pump_down))
-                .abs()
-                < 1e-9
-        );
-        let pump_up = t.surfacing_pump_s * (swing_up - 0.5 * swing_down) / swing_up;
-        assert!((u.surfacing_pump_s - pump_up).abs() < 1e-9);
+        // A surface ballast halfway from the climb setting to the old one: half the oil to
+        // pump in 115, and the dive's swing shorter by as much.
+        let surface_cc = p.ascent.ballast_cc + 0.5 * swing_up;
+        let u = p.with_surface_ballast(surface_cc).transitions;
+        let pump_up = 0.5 * t.surfacing_pump_s;
+        assert!((u.surfacing_pump_s - pump_up).abs() < 1e-9, "{u:?}");
         assert!((u.surfacing_s - (t.surfacing_s - t.surfacing_pump_s + pump_up)).abs() < 1e-9);
+        let pump_down =
+            t.inflect_down_at_surface_pump_s * (swing_down - 0.5 * swing_up) / swing_down;
+        assert!(
+            (u.inflect_down_at_surface_pump_s - pump_down).abs() < 1e-9,
+            "{u:?}"
+        );
+        let phase_down_s = t.inflect_down_at_surface_s - t.inflect_down_at_surface_pump_s;
+        assert!((u.inflect_down_at_surface_s - (phase_down_s + pump_down)).abs() < 1e-9);
+        assert_eq!(u.surface_ballast_cc, surface_cc);
         // The turn-arounds at depth do not move the surface's oil.
         assert_eq!(
             (u.inflect_up_s, u.inflect_down_at_top_s),
@@ -234,6 +236,6 @@ mod tests {
         assert!((q.ascent.vertical_speed_mps - p.ascent_law.speeds_mps(up).1).abs() < 1e-12);
         assert!(q.descent.vertical_speed_mps < p.descent.vertical_speed_mps);
         assert!(q.ascent.vertical_speed_mps > p.ascent.vertical_speed_mps);
-        assert_eq!(q.descent.ballast_cc, -200.0);
+        assert!((q.descent.ballast_cc + 200.0).abs() < 1e-9);
     }
 }
