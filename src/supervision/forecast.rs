@@ -22,7 +22,7 @@ use crate::mission::{
     MissionState, ResolvedPlan, StopReason, SurfacingReport, compensated_heading_deg, run_mission,
     run_mission_cycles,
 };
-use crate::report::rfc3339;
+use crate::time::rfc3339;
 use crate::vehicle::Vehicle;
 use crate::vehicle::calibrated::AsObserved;
 use serde::{Deserialize, Serialize};

@@ -15,7 +15,7 @@
 //! ignored (the model dead-reckons itself instead); the fix is still used.
 
 use crate::geo::{GeoPoint, distance_m};
-use crate::report::rfc3339;
+use crate::time::rfc3339;
 use serde::{Deserialize, Serialize};
 
 /// A fix the model has used.
