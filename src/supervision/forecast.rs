@@ -18,10 +18,8 @@ use crate::env::analytic::UniformCurrent;
 use crate::env::density::{StandardOcean, WaterDensity};
 use crate::env::{Bathymetry, Current, CurrentField, CurrentWithOffset, Environment};
 use crate::geo::{distance_and_bearing, heading_difference_deg, ned_between, offset_ned};
-use crate::mission::{
-    MissionState, ResolvedPlan, StopReason, SurfacingReport, compensated_heading_deg, run_mission,
-    run_mission_cycles,
-};
+use crate::mission::guidance::{BearingWithCompensation, Guidance, Surfacing};
+use crate::mission::{MissionState, ResolvedPlan, StopReason, SurfacingReport, run_mission_guided};
 use crate::time::rfc3339;
 use crate::vehicle::Vehicle;
 use crate::vehicle::calibrated::AsObserved;
@@ -183,8 +181,19 @@ const SHALLOW_TURN_MARGIN_M: f64 = 15.0;
 /// A cycle of this length is assumed before the model has predicted one, s.
 const DEFAULT_CYCLE_S: f64 = 3.0 * 3600.0;
 
-/// The forecast of the rest of the mission from the model's last fix.
+/// The forecast of the rest of the mission from the model's last fix, steered as a mission
+/// plan steers ([`BearingWithCompensation`]).
 pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forecast, String> {
+    forecast_guided(inputs, model, &BearingWithCompensation)
+}
+
+/// [`forecast`] with the heading at every surfacing, the one to steer now included, chosen by
+/// `guidance`: the seam a router plugs into, as it does into the mission loop.
+pub fn forecast_guided(
+    inputs: &ForecastInputs<'_>,
+    model: &ModelState,
+    guidance: &dyn Guidance,
+) -> Result<Forecast, String> {
     let fix = model
         .last_fix
         .ok_or_else(|| "the model has no fix yet".to_string())?;
@@ -282,13 +291,14 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
 
     // The next cycle from the fix without any current (through water) and with the uncorrected
     // consumption: what the next surfacing's dead reckoning and energy are compared with.
-    let one = run_mission_cycles(
+    let one = run_mission_guided(
         &plan,
         &observed,
         Environment::new(&still, inputs.bathymetry).with_density(density),
         at_fix.clone(),
         &mut NoSteps,
         Some(1),
+        guidance,
     );
     let next_cycle = one.surfacings.first().map(|s| {
         // Arrival to arrival at the surface, as the glider's reports are timed.
@@ -441,13 +451,14 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
     )?;
     // The next dive's shape, through still water (its timing does not depend on the current).
     let mut timer = crate::dive::DiveTimer::starting_at(start_state.glider.time_s);
-    let next = run_mission_cycles(
+    let next = run_mission_guided(
         &plan,
         &observed,
         Environment::new(&still, inputs.bathymetry).with_density(density),
         start_state.clone(),
         &mut timer,
         Some(1),
+        guidance,
     );
     let next_dive = (next.final_state.dives > start_state.dives).then(|| PredictedDive {
         underwater_s: timer.underwater_s(),
@@ -463,12 +474,14 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
         factor,
         glides,
     };
-    let result = run_mission(
+    let result = run_mission_guided(
         &scaled_plan,
         &scaled_vehicle,
         Environment::new(&corrected, inputs.bathymetry).with_density(density),
         start_state,
         &mut NoSteps,
+        None,
+        guidance,
     );
     let mut next_model = model.clone();
     next_model.next_cycle = next_cycle;
@@ -476,24 +489,37 @@ pub fn forecast(inputs: &ForecastInputs<'_>, model: &ModelState) -> Result<Forec
     let steering = plan.segments.get(start_segment).map(|s| {
         let (target, _) = plan.waypoints[s.to];
         let (distance_m, bearing_deg) = distance_and_bearing(start_position, target);
-        let speed = crate::mission::compensation_speed_mps(
-            plan.compensation.speed,
-            &plan.cycle_plans[s.navigation],
-            speed_through_water_mps,
-        );
-        let compensate =
-            plan.compensation.enabled && from.dive.saturating_add(1) >= plan.compensation.from_dive;
-        let heading = match (compensate, has_current) {
-            (true, true) => compensated_heading_deg(bearing_deg, steering_current, speed),
-            _ => Some(bearing_deg),
+        // What the mission loop asks its guidance at the forecast's first surfacing.
+        let decision = guidance.heading(&Surfacing {
+            plan: &plan,
+            segment: start_segment,
+            dive: from.dive.saturating_add(1),
+            time_s: next_dive_s,
+            position: start_position,
+            target,
+            bearing_deg,
+            current_estimate: has_current.then_some(steering_current),
+            speed_through_water_estimate_mps: speed_through_water_mps,
+        });
+        // When no heading holds the track the pilot is told to steer straight at the target
+        // (the `strong_current` warning says so), not the guidance's best effort.
+        let solvable = decision.cannot_hold_track.is_none();
+        let heading_deg = if solvable {
+            decision.heading_deg
+        } else {
+            bearing_deg
         };
         Steering {
             target_index: s.to,
             distance_to_target_m: distance_m,
             bearing_deg,
-            heading_deg: heading.unwrap_or(bearing_deg),
-            compensation_deg: heading.map_or(0.0, |h| heading_difference_deg(bearing_deg, h)),
-            solvable: heading.is_some(),
+            heading_deg,
+            compensation_deg: if solvable {
+                heading_difference_deg(bearing_deg, heading_deg)
+            } else {
+                0.0
+            },
+            solvable,
         }
     });
 
@@ -681,9 +707,62 @@ fn warnings(
 mod tests {
     use super::*;
     use crate::env::analytic::DeepOcean;
+    use crate::mission::guidance::HeadingDecision;
     use crate::scenarios;
     use crate::supervision::{CycleCurrent, EnergyReading};
     use crate::vehicle::seaexplorer::SeaExplorer;
+
+    /// Due north, whatever the target and the current.
+    struct DueNorth;
+
+    impl Guidance for DueNorth {
+        fn heading(&self, _: &Surfacing<'_>) -> HeadingDecision {
+            HeadingDecision {
+                heading_deg: 0.0,
+                cannot_hold_track: None,
+            }
+        }
+    }
+
+    #[test]
+    fn the_guidance_plugged_in_steers_the_whole_forecast() {
+        let vehicle = SeaExplorer::default_config();
+        let mut plan = scenarios::nice_calvi();
+        plan.limits.max_duration_days = 2.0;
+        let plan = plan.validate(&vehicle, "nice-calvi").unwrap();
+        let field = UniformCurrent(Current {
+            east_mps: 0.05,
+            north_mps: -0.03,
+        });
+        let inputs = ForecastInputs {
+            plan: &plan,
+            vehicle: &vehicle,
+            currents: &field,
+            bathymetry: &DeepOcean,
+        };
+        let mut model = ModelState::default();
+        model.assimilate(&plan, &Fix::launch(&plan));
+        let default = forecast(&inputs, &model).unwrap();
+        assert_eq!(
+            forecast_guided(&inputs, &model, &BearingWithCompensation).unwrap(),
+            default
+        );
+        let north = forecast_guided(&inputs, &model, &DueNorth).unwrap();
+        let (towards_calvi, steered) = (default.steering.unwrap(), north.steering.unwrap());
+        assert!(towards_calvi.heading_deg > 90.0, "{towards_calvi:?}");
+        assert_eq!(steered.heading_deg, 0.0);
+        assert_eq!(steered.bearing_deg, towards_calvi.bearing_deg);
+        assert_eq!(
+            steered.compensation_deg,
+            heading_difference_deg(steered.bearing_deg, 0.0)
+        );
+        assert!(steered.solvable);
+        // Not only the heading it answers: the next cycle it predicts and the rest it flies.
+        assert_eq!(north.model.next_cycle.unwrap().heading_deg, 0.0);
+        let end = north.track.last().unwrap();
+        assert!(end[1] > plan.start.lat_deg + 0.1, "{end:?}");
+        assert!(!north.end.plan_complete);
+    }
 
     #[test]
     fn over_a_shelf_the_forecast_dives_as_deep_as_the_logged_dives() {

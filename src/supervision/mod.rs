@@ -16,7 +16,8 @@
 //!   forecast flies with.
 //!
 //! Before any of that, [`judge`] decides whether a report may be used at all. [`forecast`]
-//! then simulates the rest of the mission with what was learned.
+//! then simulates the rest of the mission with what was learned, steered by the mission loop's
+//! guidance ([`forecast_guided`] takes another, a router).
 //!
 //! Like the rest of the core this is pure: the same model state, fix, plan and environment give
 //! the same forecast. The service stores the model state with every forecast, so any forecast
@@ -34,7 +35,7 @@ pub use energy::{
 };
 pub use forecast::{
     CurrentModelView, Forecast, ForecastInputs, ForecastStart, MissionEnd, PredictedDive, Steering,
-    Warning, WaypointForecast, forecast,
+    Warning, WaypointForecast, forecast, forecast_guided,
 };
 pub use trim::{BuoyancyEstimate, BuoyancyPrior};
 
