@@ -3,168 +3,35 @@
 //!
 //! It flies the plan from the glider's latest state with what the model learned: the field
 //! corrected by the mean of what it missed, the consumption scaled by the factor, the glides
-//! at the trim and the surface time the logs showed, in the water density the CTD measured.
-//! When a telemetry file reported the dive flown after the last fix, the forecast starts where
-//! that dive ended (dead-reckoned over its logged flight and the estimated current), because
-//! that is where the glider is now, waiting for its heading.
+//! at the trim and the surface time the logs showed ([`flown`]), in the water density the CTD
+//! measured, from where the glider is now ([`start`]). Every heading, the one to steer now
+//! ([`steering`]) and those of the rest of the mission, comes from a [`Guidance`], as in the
+//! mission loop. What the pilot is warned of is in [`warnings`]; the answer's types in
+//! [`answer`].
 
-use super::current::{TidalFit, field_mean_over_cycle};
-use super::trim::BuoyancyFit;
-use super::{
-    ConsumptionEstimate, CurrentSource, CyclePrediction, Fix, ModelState, closest_approach_m,
+mod answer;
+mod flown;
+mod start;
+mod steering;
+mod warnings;
+
+pub use answer::{
+    CurrentModelView, Forecast, ForecastStart, MissionEnd, PredictedDive, Steering, Warning,
+    WaypointForecast,
 };
+
+use super::{ConsumptionEstimate, CyclePrediction, ModelState, field_mean_over_cycle};
 use crate::dive::NoSteps;
 use crate::env::analytic::UniformCurrent;
 use crate::env::density::{StandardOcean, WaterDensity};
 use crate::env::{Bathymetry, Current, CurrentField, CurrentWithOffset, Environment};
-use crate::geo::{distance_and_bearing, heading_difference_deg, ned_between, offset_ned};
+use crate::geo::{distance_and_bearing, ned_between};
 use crate::mission::guidance::{BearingWithCompensation, Guidance, Surfacing};
 use crate::mission::{MissionState, ResolvedPlan, StopReason, SurfacingReport, run_mission_guided};
 use crate::time::rfc3339;
 use crate::vehicle::Vehicle;
 use crate::vehicle::calibrated::AsObserved;
-use serde::{Deserialize, Serialize};
-
-/// A warning for the pilot.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct Warning {
-    /// `battery_low`, `battery_empty`, `waypoint_unreachable`, `strong_current`,
-    /// `seabed_shallower_than_profile`, `mission_too_long`, `grounded` or `fix_rejected`.
-    pub code: String,
-    pub message: String,
-}
-
-/// The forecast of a waypoint still ahead.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct WaypointForecast {
-    pub index: usize,
-    pub name: String,
-    pub lat_deg: f64,
-    pub lon_deg: f64,
-    /// Arrival, seconds since the Unix epoch (`None`: not reached before the mission stops).
-    pub arrival_time_s: Option<f64>,
-    /// The same, RFC 3339.
-    pub arrival_time: Option<String>,
-    pub arrival_dive: Option<u32>,
-    pub battery_left_percent: Option<f64>,
-}
-
-/// The heading to steer for the next cycle.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct Steering {
-    pub target_index: usize,
-    pub distance_to_target_m: f64,
-    /// Great-circle bearing to the target, degrees true.
-    pub bearing_deg: f64,
-    /// The bearing plus the current compensation, degrees true.
-    pub heading_deg: f64,
-    /// The compensation alone (`heading − bearing`), degrees.
-    pub compensation_deg: f64,
-    /// `false` when the current is too strong for a compensated heading.
-    pub solvable: bool,
-}
-
-/// The end of the mission as forecast.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct MissionEnd {
-    pub time_s: f64,
-    pub stop_reason: String,
-    pub plan_complete: bool,
-    pub dives: u32,
-    pub energy_left_percent: f64,
-    pub energy_left_wh: f64,
-    pub distance_over_ground_km: f64,
-}
-
-/// Where and when the forecast starts.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct ForecastStart {
-    /// Arrival at the surface, seconds since the Unix epoch.
-    pub time_s: f64,
-    pub lat_deg: f64,
-    pub lon_deg: f64,
-    /// Dives completed.
-    pub dive: u32,
-    /// `false`: a GPS fix; `true`: dead-reckoned from the last fix over a logged dive.
-    pub estimated: bool,
-    /// In words.
-    pub source: String,
-    /// The battery there, as the model estimates it (readings and consumption together).
-    pub battery_percent: f64,
-    pub battery_sigma_percent: f64,
-}
-
-/// The current the model uses, and why.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct CurrentModelView {
-    /// The mean current expected over the next cycle at the glider (the field, its mean
-    /// correction and the predicted tide): what the heading compensates.
-    #[schema(value_type = Object)]
-    pub steering: Current,
-    /// What the forecast of the rest of the mission adds to the field everywhere.
-    #[schema(value_type = Object)]
-    pub mean_correction: Current,
-    /// One standard deviation of each component of the mean correction, m/s.
-    pub mean_sigma_mps: f64,
-    /// The tide predicted over the next cycle (in `steering`, not in the rest of the forecast).
-    #[schema(value_type = Object)]
-    pub tide_next_cycle: Current,
-    pub tides: Vec<TidalFit>,
-    /// Cycles the fit used, and the time they span.
-    pub cycles: usize,
-    pub span_h: f64,
-    pub reason: String,
-}
-
-/// The next dive as the model expects the glider to fly it (from where the forecast starts).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct PredictedDive {
-    /// From the first inflection to the surface, s.
-    pub underwater_s: f64,
-    pub descent_s: f64,
-    pub ascent_s: f64,
-    /// Mean vertical speed of the steady descent and ascent, m/s.
-    pub descent_mps: Option<f64>,
-    pub ascent_mps: Option<f64>,
-    pub max_depth_m: f64,
-}
-
-/// Everything the model concluded from a surfacing.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Forecast {
-    /// The last fix taken in.
-    pub start: Fix,
-    /// Where the forecast starts from (the fix, or the end of the dive logged after it).
-    pub from: ForecastStart,
-    pub steering: Option<Steering>,
-    /// The current the heading compensates (see [`CurrentModelView::steering`]), m/s.
-    pub current_estimate: Option<Current>,
-    /// Where the last cycle's current came from.
-    pub current_source: Option<CurrentSource>,
-    pub current_model: CurrentModelView,
-    /// What the correction adds to the current field, m/s.
-    pub field_correction: Current,
-    pub energy_factor: f64,
-    pub energy_factor_sigma: Option<f64>,
-    pub energy_cycles: u32,
-    pub energy_readings: u32,
-    /// The trim and buoyancy terms the forecast flew with, when logged dives taught them.
-    pub buoyancy: Option<BuoyancyFit>,
-    /// The surface time the forecast flew with, s (the logs' median once they show two).
-    pub surface_time_s: f64,
-    /// The next dive as the model expects it.
-    pub next_dive: Option<PredictedDive>,
-    pub waypoints: Vec<WaypointForecast>,
-    pub end: MissionEnd,
-    /// Steps taken when the run stopped on the plan's step budget (the forecast is cut short:
-    /// the service refuses it).
-    pub step_budget_spent: Option<u64>,
-    pub warnings: Vec<Warning>,
-    /// Forecast surfacings: (time s, lat, lon, battery %).
-    pub track: Vec<[f64; 4]>,
-    /// The model state after this surfacing, with the prediction for the next cycle.
-    pub model: ModelState,
-}
+use start::{AtFix, Start, forecast_start};
 
 /// Inputs of a forecast other than the model state.
 pub struct ForecastInputs<'a> {
@@ -173,10 +40,6 @@ pub struct ForecastInputs<'a> {
     pub currents: &'a dyn CurrentField,
     pub bathymetry: &'a dyn Bathymetry,
 }
-
-/// Dives this much shallower than planned are turning early (on the seabed, or a pilot's
-/// change), m; shallower differences are the glider's overshoot and the depth sensor.
-const SHALLOW_TURN_MARGIN_M: f64 = 15.0;
 
 /// A cycle of this length is assumed before the model has predicted one, s.
 const DEFAULT_CYCLE_S: f64 = 3.0 * 3600.0;
@@ -206,36 +69,7 @@ pub fn forecast_guided(
     });
     let factor = consumption.factor();
 
-    // The plan as this glider flies it: its learned trim and the surface time its logs show.
-    let buoyancy = model
-        .buoyancy
-        .as_ref()
-        .filter(|b| !b.windows.is_empty())
-        .map(|b| b.fit(inputs.vehicle.buoyancy_terms()));
-    let mut plan = match &buoyancy {
-        Some(f) => inputs.plan.with_buoyancy(inputs.vehicle, f.terms),
-        None => inputs.plan.clone(),
-    };
-    if let Some(t) = model.buoyancy.as_ref().and_then(|b| b.surface_time_s()) {
-        plan = plan.with_surface_time(t);
-    }
-    if let Some(b) = model.buoyancy.as_ref().and_then(|b| b.surface_ballast_cc()) {
-        plan = plan.with_surface_ballast(b);
-    }
-    // Over a shelf the glider turns on its altimeter well above the planned depth; where the
-    // bathymetry does not show that seabed, the forecast dives as deep as the recent dives did.
-    if let Some(z) = model.buoyancy.as_ref().and_then(|b| b.turn_depth_m()) {
-        let here = model.last_fix.map(|f| f.position);
-        for c in &mut plan.cycle_plans {
-            let explained = here
-                .and_then(|p| inputs.bathymetry.seabed_depth_m(p))
-                .is_some_and(|seabed| seabed - c.altimeter_safety_m < z + SHALLOW_TURN_MARGIN_M);
-            if z + SHALLOW_TURN_MARGIN_M < c.z_bottom_m && z > c.z_top_m && !explained {
-                c.z_bottom_m = z;
-            }
-        }
-    }
-    let plan = plan;
+    let (plan, buoyancy) = flown::plan_as_flown(inputs, model);
     // The glider as seen: its logged glides (the consumption factor comes in below).
     let glides = model
         .buoyancy
@@ -263,7 +97,6 @@ pub fn forecast_guided(
     };
     let still = UniformCurrent(Current::ZERO);
     let capacity_j = plan.battery_energy_j;
-    let percent_left = |used_j: f64| 100.0 * (capacity_j - used_j) / capacity_j;
 
     // The state at the fix; the glider dives again once its time at the surface is over (the
     // core's cycle starts with the dive and ends at the surface).
@@ -320,89 +153,25 @@ pub fn forecast_guided(
     let speed_through_water_mps = one.final_state.speed_through_water_estimate_mps;
 
     // Where the forecast starts: the fix, or the end of the dive logged after it.
-    let mut from = ForecastStart {
-        time_s: fix.time_s,
-        lat_deg: fix.position.lat_deg,
-        lon_deg: fix.position.lon_deg,
-        dive: fix.dive,
-        estimated: false,
-        source: "the GPS fix".into(),
-        battery_percent: percent_left(used_at_fix_j),
-        battery_sigma_percent: 100.0 * used_sigma_j / capacity_j,
-    };
-    let mut start_position = fix.position;
-    let mut start_segment = segment_at_fix;
-    let mut start_used_j = used_at_fix_j;
-    if let Some(d) = model
-        .dive_after_fix
-        .as_ref()
-        .filter(|d| d.end_s > fix.time_s + 60.0)
-    {
-        let surfacing_s = plan.segments.get(segment_at_fix).map_or(0.0, |s| {
-            plan.cycle_plans[s.navigation].transitions.surfacing_s
-        });
-        let arrival_s = d.end_s + surfacing_s;
-        let dt = arrival_s - fix.time_s;
-        let (through_water, how) = match (d.glider_dead_reckoned_end, d.through_water_m, next_cycle)
-        {
-            (Some(dr), _, _) => (
-                ned_between(fix.position, dr),
-                "the glider's own dead reckoning",
-            ),
-            (None, Some([n, e]), _) => ((n, e), "its logged headings and pitches"),
-            (None, None, Some(c)) => (
-                (
-                    c.through_water.north_mps * dt,
-                    c.through_water.east_mps * dt,
-                ),
-                "the model's flight at the commanded heading",
-            ),
-            (None, None, None) => ((0.0, 0.0), "no flight (drift only)"),
-        };
-        let dead_reckoned = offset_ned(fix.position, through_water.0, through_water.1);
-        let field = field_mean_over_cycle(
-            inputs.currents,
-            fix.time_s,
-            fix.position,
-            arrival_s,
-            dead_reckoned,
-            d.max_depth_m,
-        );
-        let residual = fit.residual_over(fix.time_s, arrival_s);
-        let drift = Current {
-            east_mps: field.east_mps + residual.east_mps,
-            north_mps: field.north_mps + residual.north_mps,
-        };
-        start_position = offset_ned(dead_reckoned, drift.north_mps * dt, drift.east_mps * dt);
-        if let Some(c) = next_cycle {
-            start_used_j =
-                (used_at_fix_j + factor * c.energy_j * dt / c.duration_s).min(capacity_j);
-        }
-        while start_segment < plan.segments.len() {
-            let (target, radius_m) = plan.waypoints[plan.segments[start_segment].to];
-            if closest_approach_m(fix.position, start_position, target) <= radius_m {
-                start_segment += 1;
-            } else {
-                break;
-            }
-        }
-        from = ForecastStart {
-            time_s: arrival_s,
-            lat_deg: start_position.lat_deg,
-            lon_deg: start_position.lon_deg,
-            dive: d.dive.max(fix.dive + 1),
-            estimated: true,
-            source: format!(
-                "dead-reckoned from the fix at {} over dive {} as logged ({how}) and the estimated current ({:.2} m/s towards {:.0}°)",
-                rfc3339(fix.time_s),
-                d.dive,
-                drift.speed_mps(),
-                drift.direction_deg()
-            ),
-            battery_percent: percent_left(start_used_j),
-            battery_sigma_percent: 100.0 * used_sigma_j / capacity_j,
-        };
-    }
+    let Start {
+        from,
+        position: start_position,
+        segment: start_segment,
+        used_j: start_used_j,
+    } = forecast_start(
+        &plan,
+        inputs.currents,
+        &fit,
+        &AtFix {
+            fix,
+            segment: segment_at_fix,
+            used_j: used_at_fix_j,
+            used_sigma_j,
+        },
+        model.dive_after_fix.as_ref(),
+        next_cycle,
+        factor,
+    );
 
     // The current over the next cycle at the start: the field, its mean correction and the tide.
     let next_dive_s = from.time_s + surface_time_at(start_segment);
@@ -490,7 +259,7 @@ pub fn forecast_guided(
         let (target, _) = plan.waypoints[s.to];
         let (distance_m, bearing_deg) = distance_and_bearing(start_position, target);
         // What the mission loop asks its guidance at the forecast's first surfacing.
-        let decision = guidance.heading(&Surfacing {
+        let at = Surfacing {
             plan: &plan,
             segment: start_segment,
             dive: from.dive.saturating_add(1),
@@ -500,27 +269,8 @@ pub fn forecast_guided(
             bearing_deg,
             current_estimate: has_current.then_some(steering_current),
             speed_through_water_estimate_mps: speed_through_water_mps,
-        });
-        // When no heading holds the track the pilot is told to steer straight at the target
-        // (the `strong_current` warning says so), not the guidance's best effort.
-        let solvable = decision.cannot_hold_track.is_none();
-        let heading_deg = if solvable {
-            decision.heading_deg
-        } else {
-            bearing_deg
         };
-        Steering {
-            target_index: s.to,
-            distance_to_target_m: distance_m,
-            bearing_deg,
-            heading_deg,
-            compensation_deg: if solvable {
-                heading_difference_deg(bearing_deg, heading_deg)
-            } else {
-                0.0
-            },
-            solvable,
-        }
+        steering::steering(guidance, &at, distance_m)
     });
 
     // The hits come in the order the remaining segments are flown (a waypoint may come back).
@@ -550,7 +300,7 @@ pub fn forecast_guided(
         })
         .collect();
 
-    let warnings = warnings(
+    let warnings = warnings::warnings(
         &plan,
         inputs,
         &result,
@@ -611,105 +361,14 @@ pub fn forecast_guided(
     })
 }
 
-/// What the pilot should know about this forecast.
-fn warnings(
-    plan: &ResolvedPlan,
-    inputs: &ForecastInputs<'_>,
-    result: &crate::mission::MissionResult,
-    from: &ForecastStart,
-    steering: Option<&Steering>,
-    steering_current: Current,
-) -> Vec<Warning> {
-    let m = &result.metrics;
-    let mut warnings = Vec::new();
-    if let Some(t) = m.critical_battery_time_s {
-        if t <= m.end_time_s {
-            warnings.push(Warning {
-                code: "battery_low".into(),
-                message: format!(
-                    "the battery will cross {} % {} (at {}), before the end of the mission",
-                    plan.limits.critical_battery_percent,
-                    if t <= from.time_s {
-                        "now"
-                    } else {
-                        "in the forecast"
-                    },
-                    rfc3339(t)
-                ),
-            });
-        }
-    }
-    match &m.stop_reason {
-        StopReason::BatteryEmpty => warnings.push(Warning {
-            code: "battery_empty".into(),
-            message: format!(
-                "the battery runs out at {}, before the plan is complete",
-                rfc3339(m.end_time_s)
-            ),
-        }),
-        StopReason::WaypointUnreachable { waypoint, detail } => warnings.push(Warning {
-            code: "waypoint_unreachable".into(),
-            message: format!(
-                "waypoint {waypoint} is unreachable against the mission's mean current: {detail}"
-            ),
-        }),
-        StopReason::MaxDuration { days } => warnings.push(Warning {
-            code: "mission_too_long".into(),
-            message: format!("the plan does not finish within its {days}-day limit"),
-        }),
-        StopReason::Grounded { detail } => warnings.push(Warning {
-            code: "grounded".into(),
-            message: detail.clone(),
-        }),
-        _ => {}
-    }
-    if let Some(s) = steering.filter(|s| !s.solvable) {
-        // One cycle's current (a tide at its peak) may defeat the glider without making the
-        // waypoint unreachable: that is the forecast's long-term call above.
-        warnings.push(Warning {
-            code: "strong_current".into(),
-            message: format!(
-                "over the next cycle the current ({:.2} m/s towards {:.0}°) is stronger than the glider across the bearing {:.0}° to waypoint {}: it steers straight at it and will be set off its track",
-                steering_current.speed_mps(),
-                steering_current.direction_deg(),
-                s.bearing_deg,
-                plan.waypoint_names[s.target_index],
-            ),
-        });
-    }
-    let shallow = result.surfacings.iter().find_map(|r| {
-        let bottom = plan
-            .segments
-            .get(r.segment)
-            .map_or(0.0, |s| plan.cycle_plans[s.navigation].z_bottom_m);
-        inputs
-            .bathymetry
-            .seabed_depth_m(r.position)
-            .filter(|seabed| *seabed > 0.0 && *seabed < bottom)
-            .map(|seabed| (r, seabed, bottom))
-    });
-    if let Some((r, seabed, bottom)) = shallow {
-        warnings.push(Warning {
-            code: "seabed_shallower_than_profile".into(),
-            message: format!(
-                "the seabed ({seabed:.0} m) is shallower than the profile's {bottom:.0} m near {:.4}, {:.4} (dive {}, {})",
-                r.position.lat_deg,
-                r.position.lon_deg,
-                r.dive,
-                rfc3339(r.time_s)
-            ),
-        });
-    }
-    warnings
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::env::analytic::DeepOcean;
+    use crate::geo::{heading_difference_deg, offset_ned};
     use crate::mission::guidance::HeadingDecision;
     use crate::scenarios;
-    use crate::supervision::{CycleCurrent, EnergyReading};
+    use crate::supervision::{CycleCurrent, EnergyReading, Fix};
     use crate::vehicle::seaexplorer::SeaExplorer;
 
     /// Due north, whatever the target and the current.
