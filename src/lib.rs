@@ -13,7 +13,7 @@
 //!
 //! The simulation core is pure and deterministic: no files, no clock, randomness only from the
 //! plan's seed. It is [`geo`], [`stats`], [`time`], [`vehicle`], [`dive`], [`mission`],
-//! [`supervision`], [`scenarios`], [`report`] (which formats; callers write) and [`env`] except
+//! [`supervision`], [`report`] (which formats; callers write) and [`env`] except
 //! `env::netcdf`, `env::fetch` and `env::data_dirs`. Those read files and the network, as do [`io`], [`store`]
 //! (the database) and [`service`] (HTTP, clocks); the `glidepath` binary is the CLI over all.
 
@@ -24,7 +24,6 @@ pub mod io;
 pub mod mission;
 pub mod names;
 pub mod report;
-pub mod scenarios;
 pub mod service;
 pub mod stats;
 pub mod store;

@@ -90,7 +90,7 @@ fn modules_import_only_downward() {
             continue;
         };
         // The binary's own modules and the crate root sit above every layer.
-        if matches!(module.as_str(), "cli" | "main" | "lib" | "scenarios") {
+        if matches!(module.as_str(), "cli" | "main" | "lib") {
             continue;
         }
         let Some(own) = layer_of(&module) else {
@@ -106,7 +106,7 @@ fn modules_import_only_downward() {
                 )),
                 Some(_) => {}
                 None if name == "scenarios" => upward.push(format!(
-                    "{}:{line}: `{module}` names `crate::scenarios` (the built-in plans, above every layer)",
+                    "{}:{line}: `{module}` names `crate::mission::scenarios` (the built-in plans, above every layer)",
                     file.strip_prefix(&src).unwrap().display()
                 )),
                 None => {}
@@ -133,10 +133,7 @@ fn every_library_module_is_in_a_layer() {
         .map(|l| l.trim_end_matches(';'))
         .collect();
     assert!(declared.len() >= 10, "lib.rs declares {declared:?}");
-    let missing: Vec<&&str> = declared
-        .iter()
-        .filter(|m| layer_of(m).is_none() && **m != "scenarios")
-        .collect();
+    let missing: Vec<&&str> = declared.iter().filter(|m| layer_of(m).is_none()).collect();
     assert!(missing.is_empty(), "not in any layer: {missing:?}");
 }
 

@@ -6,8 +6,8 @@ use common::*;
 use glidepath::dive::{NoSteps, StepRecord, TimeStep};
 use glidepath::env::Environment;
 use glidepath::env::analytic::{DeepOcean, UniformCurrent, still_water};
+use glidepath::mission::scenarios;
 use glidepath::mission::{MissionResult, MissionState, StopReason, run_mission};
-use glidepath::scenarios;
 use glidepath::vehicle::Phase;
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 

@@ -4,8 +4,8 @@
 use glidepath::dive::NoSteps;
 use glidepath::env::analytic::{DeepOcean, UniformCurrent};
 use glidepath::env::{Current, Environment};
+use glidepath::mission::scenarios;
 use glidepath::mission::{MissionResult, MissionState, run_mission};
-use glidepath::scenarios;
 use glidepath::supervision::{EnergyReading, Fix, ForecastInputs, ModelState, forecast};
 use glidepath::vehicle::calibrated::AsObserved;
 use glidepath::vehicle::seaexplorer::SeaExplorer;

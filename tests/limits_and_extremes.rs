@@ -156,7 +156,7 @@ fn multi_yo_dives_over_water_shallower_than_z_top_surface_instead_of_idling() {
 #[test]
 fn hostile_plan_values_are_refused_not_panicked_on() {
     let vehicle = SeaExplorer::default_config();
-    let base = glidepath::scenarios::NICE_CALVI_TOML;
+    let base = glidepath::mission::scenarios::NICE_CALVI_TOML;
     let check = |text: &str, needle: &str| {
         let err = MissionPlan::parse(text, PlanFormat::Toml, "p.toml")
             .and_then(|p| p.validate(&vehicle, "p.toml").map(|_| ()))

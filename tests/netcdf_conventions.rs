@@ -788,8 +788,8 @@ fn bathymetry_conventions() {
 fn the_exported_scenario_reads_back_and_flies_the_same_mission() {
     use glidepath::dive::NoSteps;
     use glidepath::env::Environment;
+    use glidepath::mission::scenarios;
     use glidepath::mission::{MissionState, run_mission};
-    use glidepath::scenarios;
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("ligurian.nc");
     let plan = scenarios::nice_calvi();

@@ -4,8 +4,8 @@
 use glidepath::dive::StepRecord;
 use glidepath::env::netcdf::{Region, bathymetry};
 use glidepath::env::{Bathymetry, Environment};
+use glidepath::mission::scenarios;
 use glidepath::mission::{MissionState, StopReason, run_mission};
-use glidepath::scenarios;
 use glidepath::vehicle::Phase;
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 

@@ -4,8 +4,8 @@
 use glidepath::dive::NoSteps;
 use glidepath::env::Environment;
 use glidepath::env::analytic::{DeepOcean, UniformCurrent};
+use glidepath::mission::scenarios;
 use glidepath::mission::{MissionState, StopReason, run_mission};
-use glidepath::scenarios;
 use glidepath::vehicle::flight::{
     FlightError, FlightModel, FlightSolution, GlideDirection, SteadyGlideModel, VerticalTarget,
 };

@@ -1,8 +1,8 @@
 //! Plan files: the examples parse in both formats, and malformed plans give errors that name
 //! the file and the field, never a panic.
 
+use glidepath::mission::scenarios;
 use glidepath::mission::{MissionPlan, PlanFormat};
-use glidepath::scenarios;
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 use proptest::prelude::*;
 

@@ -3,10 +3,10 @@
 
 use glidepath::dive::NoSteps;
 use glidepath::env::Environment;
+use glidepath::mission::scenarios;
 use glidepath::mission::{
     MissionState, StopReason, SurfacingReport, run_fleet, run_mission, run_mission_cycles,
 };
-use glidepath::scenarios;
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 
 #[test]
@@ -141,10 +141,10 @@ fn a_mission_restarts_from_a_reported_surfacing() {
 fn the_repeated_sea041_plan_is_three_times_as_long() {
     use glidepath::vehicle::seaexplorer::SeaExplorer;
     let vehicle = SeaExplorer::default_config();
-    let plan = glidepath::scenarios::sea041_repeated(3);
+    let plan = glidepath::mission::scenarios::sea041_repeated(3);
     let resolved = plan.validate(&vehicle, "sea041 x3").unwrap();
     assert_eq!(resolved.segments.len(), 9);
-    let field = glidepath::scenarios::ligurian_sea_for(&plan);
+    let field = glidepath::mission::scenarios::ligurian_sea_for(&plan);
     let r = glidepath::mission::run_mission(
         &resolved,
         &vehicle,

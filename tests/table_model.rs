@@ -3,8 +3,8 @@
 
 use glidepath::dive::NoSteps;
 use glidepath::env::Environment;
+use glidepath::mission::scenarios;
 use glidepath::mission::{MissionState, run_mission};
-use glidepath::scenarios;
 use glidepath::vehicle::seaexplorer::{Hydrodynamics, SeaExplorer, SeaExplorerConfig};
 use glidepath::vehicle::{GlideDirection, Vehicle, VerticalTarget};
 

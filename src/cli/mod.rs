@@ -31,11 +31,11 @@ use glidepath::env::analytic::{DeepOcean, FlatSeabed, UniformCurrent, still_wate
 use glidepath::env::density::WaterDensity;
 use glidepath::env::grid::{GridCurrentField, Interpolation};
 use glidepath::env::{Bathymetry, CurrentField, Environment};
+use glidepath::mission::scenarios;
 use glidepath::mission::{
     MissionPlan, MissionResult, MissionState, PlanFormat, ResolvedPlan, run_mission,
 };
 use glidepath::report;
-use glidepath::scenarios;
 use glidepath::vehicle::seaexplorer::{SeaExplorer, SeaExplorerConfig};
 use glidepath::vehicle::{GlideDirection, Vehicle, VerticalTarget};
 use std::path::{Path, PathBuf};

@@ -130,7 +130,7 @@ mod tests {
     #[test]
     fn the_loop_flies_what_guidance_answers_at_every_surfacing() {
         let vehicle = SeaExplorer::default_config();
-        let mut plan = crate::scenarios::nice_calvi();
+        let mut plan = crate::mission::scenarios::nice_calvi();
         plan.limits.max_duration_days = 2.0;
         let plan = plan.validate(&vehicle, "nice-calvi").unwrap();
         let field = UniformCurrent(Current {
@@ -188,7 +188,7 @@ mod tests {
     #[test]
     fn a_current_stronger_than_the_glider_is_a_best_effort_with_its_reason() {
         let vehicle = SeaExplorer::default_config();
-        let plan = crate::scenarios::nice_calvi()
+        let plan = crate::mission::scenarios::nice_calvi()
             .validate(&vehicle, "nice-calvi")
             .unwrap();
         let at = Surfacing {

@@ -20,6 +20,7 @@ pub mod guidance;
 mod outcome;
 pub mod plan;
 mod run;
+pub mod scenarios;
 pub mod seabed;
 pub mod seaexplorer;
 mod state;

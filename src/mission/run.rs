@@ -266,7 +266,7 @@ mod tests {
     fn a_run_stops_when_its_step_budget_is_spent() {
         use crate::env::analytic::{DeepOcean, UniformCurrent};
         let vehicle = crate::vehicle::seaexplorer::SeaExplorer::default_config();
-        let plan = crate::scenarios::nice_calvi()
+        let plan = crate::mission::scenarios::nice_calvi()
             .validate(&vehicle, "test")
             .unwrap();
         let still = UniformCurrent(Current::ZERO);

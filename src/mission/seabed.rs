@@ -90,7 +90,7 @@ mod tests {
     use crate::vehicle::seaexplorer::SeaExplorer;
 
     fn resolved() -> ResolvedPlan {
-        crate::scenarios::nice_calvi()
+        crate::mission::scenarios::nice_calvi()
             .validate(&SeaExplorer::default_config(), "t")
             .unwrap()
     }

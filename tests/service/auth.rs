@@ -2,7 +2,7 @@
 
 use crate::harness::*;
 use crate::on_both_databases;
-use glidepath::scenarios;
+use glidepath::mission::scenarios;
 use reqwest::Method;
 use serde_json::json;
 

@@ -33,7 +33,7 @@ on_both_databases!(
     |db: TestDb| async move {
         let s = TestServer::start(&db).await;
         let (_, ingest) = s.glider("SEA-REPLAY").await;
-        let plan = glidepath::scenarios::nice_calvi();
+        let plan = glidepath::mission::scenarios::nice_calvi();
         s.started_mission("SEA-REPLAY", &plan).await;
         let (ok, out, err) = replay(&s.base, ADMIN, "SEA-REPLAY").await;
         assert!(ok, "{out}{err}");

@@ -50,7 +50,7 @@ fn write_pacific_bathymetry(path: &Path, lon: &[f64]) {
 
 /// The Nice–Calvi plan's profiles flown on the equator from 179.8 °W across the antimeridian.
 pub fn pacific_plan() -> MissionPlan {
-    let mut plan = glidepath::scenarios::nice_calvi();
+    let mut plan = glidepath::mission::scenarios::nice_calvi();
     plan.name = "across the antimeridian".into();
     plan.waypoints = vec![
         Waypoint {

@@ -4,7 +4,7 @@
 
 use crate::harness::*;
 use crate::on_both_databases;
-use glidepath::scenarios;
+use glidepath::mission::scenarios;
 use serde_json::{Value, json};
 use std::path::Path;
 

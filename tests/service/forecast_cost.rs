@@ -7,7 +7,7 @@ use crate::common::glidepath;
 use crate::harness::*;
 use glidepath::dive::TimeStep;
 use glidepath::env::Current;
-use glidepath::scenarios;
+use glidepath::mission::scenarios;
 use serde_json::{Value, json};
 use std::time::{Duration, Instant};
 

@@ -11,7 +11,7 @@ on_both_databases!(
     |db: TestDb| async move {
         let s = TestServer::start(&db).await;
         let (_, ingest) = s.glider("SEA-DONE").await;
-        let plan = glidepath::scenarios::nice_calvi();
+        let plan = glidepath::mission::scenarios::nice_calvi();
         let rec = truth(&plan, Current::default(), 1.0).surfacings;
         let mission = s.started_mission("SEA-DONE", &plan).await;
         let path = "/v1/gliders/SEA-DONE/surfacings";

@@ -5,7 +5,7 @@
 use crate::harness::*;
 use crate::on_both_databases;
 use glidepath::env::Current;
-use glidepath::scenarios;
+use glidepath::mission::scenarios;
 use serde_json::{Value, json};
 
 fn first_reports() -> Vec<Value> {

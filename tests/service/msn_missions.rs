@@ -191,7 +191,7 @@ on_both_databases!(msn_errors_name_the_field, |db: TestDb| async move {
     assert_eq!(st.as_u16(), 422, "{p}");
     assert_eq!(p["field"], "msn_options.start_time", "{p}");
     // Exactly one plan, and the options only with a .msn.
-    let toml = glidepath::scenarios::NICE_CALVI_TOML;
+    let toml = glidepath::mission::scenarios::NICE_CALVI_TOML;
     let (st, p) = post(json!({"plan_msn": MSN, "plan_toml": toml,
                               "msn_options": {"start": launch()}}))
     .await;
@@ -211,7 +211,7 @@ on_both_databases!(
     |db: TestDb| async move {
         let mut s = TestServer::start(&db).await;
         s.glider("SEA-GO").await;
-        let mut plan = serde_json::to_value(glidepath::scenarios::nice_calvi()).unwrap();
+        let mut plan = serde_json::to_value(glidepath::mission::scenarios::nice_calvi()).unwrap();
         plan["start"] = json!({"lat_deg": 43.65, "lon_deg": 7.30});
         plan["waypoints"] = json!([plan["waypoints"][1].clone()]);
         plan.as_object_mut().unwrap().remove("segments");

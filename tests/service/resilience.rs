@@ -4,7 +4,7 @@
 use crate::harness::*;
 use crate::on_both_databases;
 use glidepath::env::Current;
-use glidepath::scenarios;
+use glidepath::mission::scenarios;
 use serde_json::{Value, json};
 
 on_both_databases!(

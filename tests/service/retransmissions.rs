@@ -12,7 +12,7 @@ on_both_databases!(
     |db: TestDb| async move {
         let mut s = TestServer::start(&db).await;
         let (glider, ingest) = s.glider("SEA-RETX").await;
-        let plan = glidepath::scenarios::nice_calvi();
+        let plan = glidepath::mission::scenarios::nice_calvi();
         let rec = truth(&plan, Current::default(), 1.0).surfacings;
         let first = s.started_mission("SEA-RETX", &plan).await;
         let path = "/v1/gliders/SEA-RETX/surfacings";

@@ -48,7 +48,7 @@ on_both_databases!(
     |db: TestDb| async move {
         let mut s = TestServer::start(&db).await;
         let (_, ingest) = s.glider("SEA-REC").await;
-        let plan = glidepath::scenarios::nice_calvi();
+        let plan = glidepath::mission::scenarios::nice_calvi();
         let rec = truth(&plan, Current::default(), 1.0).surfacings;
         let mission = s.started_mission("SEA-REC", &plan).await;
         let path = "/v1/gliders/SEA-REC/surfacings";
@@ -92,7 +92,7 @@ on_both_databases!(
     |db: TestDb| async move {
         let mut s = TestServer::start(&db).await;
         let (_, ingest) = s.glider("SEA-OLD").await;
-        let plan = glidepath::scenarios::nice_calvi();
+        let plan = glidepath::mission::scenarios::nice_calvi();
         let rec = truth(&plan, Current::default(), 1.0).surfacings;
         let mission = s.started_mission("SEA-OLD", &plan).await;
         let mut old: Value = serde_json::from_str(FORMAT1).unwrap();

@@ -11,7 +11,7 @@ use serde_json::{Value, json};
 
 /// A plan over deep water from `start`, starting `days_ago` days before now.
 fn plan(start: GeoPoint, days_ago: f64) -> MissionPlan {
-    let mut p = glidepath::scenarios::nice_calvi();
+    let mut p = glidepath::mission::scenarios::nice_calvi();
     let t0 = chrono::Utc::now() - chrono::Duration::seconds((days_ago * 86_400.0) as i64);
     p.start_time = t0;
     p.start = Some(start);

@@ -6,7 +6,7 @@ use crate::vehicle::seaexplorer::SeaExplorer;
 
 /// Nice → Calvi with its segments taken away: Calvi alone, launched off Nice.
 pub(super) fn to_calvi_from_launch() -> MissionPlan {
-    let mut plan = crate::scenarios::nice_calvi();
+    let mut plan = crate::mission::scenarios::nice_calvi();
     let nice = plan.waypoints.remove(0);
     plan.start = Some(nice.position());
     plan.segments.clear();
@@ -36,7 +36,7 @@ pub(super) fn name(n: &str) -> WaypointRef {
 
 /// Nice → Calvi with `sensors` as its payload profile's, in TOML.
 pub(super) fn with_sensors(sensors: &str) -> Result<MissionPlan, PlanError> {
-    let text = crate::scenarios::NICE_CALVI_TOML;
+    let text = crate::mission::scenarios::NICE_CALVI_TOML;
     let line = "sensors = [\"FLBBCD\", \"GPCTD\", \"Legato\", \"Rinko\"]";
     assert!(text.contains(line));
     MissionPlan::parse(

@@ -87,7 +87,7 @@ mod tests {
 
     #[test]
     fn a_plan_without_segments_parses_and_keeps_the_omission() {
-        let text = crate::scenarios::NICE_CALVI_TOML;
+        let text = crate::mission::scenarios::NICE_CALVI_TOML;
         let cut = &text[..text.find("[[segments]]").unwrap()];
         let plan = MissionPlan::parse(cut, PlanFormat::Toml, "cut.toml").unwrap();
         assert!(plan.segments.is_empty());

@@ -240,7 +240,10 @@ mod tests {
     #[test]
     fn plans_without_zones_keep_one_band_and_their_costs() {
         let vehicle = SeaExplorer::default_config();
-        for plan in [crate::scenarios::nice_calvi(), crate::scenarios::sea041()] {
+        for plan in [
+            crate::mission::scenarios::nice_calvi(),
+            crate::mission::scenarios::sea041(),
+        ] {
             let r = plan.validate(&vehicle, "test").unwrap();
             for (p, profile) in r.payloads.iter().zip(&plan.payload_profiles) {
                 assert_eq!(p.bands().len(), 1);

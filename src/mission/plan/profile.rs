@@ -258,7 +258,7 @@ mod tests {
 
     /// Nice → Calvi's first navigation profile.
     fn deep() -> NavigationProfile {
-        crate::scenarios::nice_calvi().navigation_profiles[0].clone()
+        crate::mission::scenarios::nice_calvi().navigation_profiles[0].clone()
     }
 
     fn field_of_error(p: &NavigationProfile) -> String {

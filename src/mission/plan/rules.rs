@@ -278,7 +278,7 @@ mod tests {
 
     #[test]
     fn start_is_a_reserved_waypoint_name() {
-        let mut plan = crate::scenarios::nice_calvi();
+        let mut plan = crate::mission::scenarios::nice_calvi();
         plan.waypoints[1].name = Some(START_WAYPOINT.into());
         plan.segments[0].to = name(START_WAYPOINT);
         let e = refused(&plan);

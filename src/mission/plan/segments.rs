@@ -288,7 +288,7 @@ mod tests {
     #[test]
     fn without_segments_the_plan_flies_every_waypoint_in_order() {
         // With a start: start → Nice → Calvi.
-        let mut plan = crate::scenarios::nice_calvi();
+        let mut plan = crate::mission::scenarios::nice_calvi();
         plan.segments.clear();
         plan.start = Some(GeoPoint::new(43.65, 7.30));
         let r = plan
@@ -302,7 +302,7 @@ mod tests {
         let r = plan
             .validate(&SeaExplorer::default_config(), "test")
             .unwrap();
-        let explicit = crate::scenarios::nice_calvi()
+        let explicit = crate::mission::scenarios::nice_calvi()
             .validate(&SeaExplorer::default_config(), "test")
             .unwrap();
         assert_eq!(r, explicit);
@@ -340,7 +340,7 @@ mod tests {
 
     #[test]
     fn a_segment_may_fly_from_start_first_only() {
-        let mut plan = crate::scenarios::nice_calvi();
+        let mut plan = crate::mission::scenarios::nice_calvi();
         plan.start = Some(GeoPoint::new(43.65, 7.30));
         plan.segments = vec![
             segment(name(START_WAYPOINT), name("Nice")),
@@ -389,7 +389,7 @@ mod tests {
 
     #[test]
     fn a_start_that_no_segment_uses_adds_no_waypoint() {
-        let mut plan = crate::scenarios::nice_calvi();
+        let mut plan = crate::mission::scenarios::nice_calvi();
         plan.start = Some(GeoPoint::new(43.65, 7.30));
         let r = plan
             .validate(&SeaExplorer::default_config(), "test")

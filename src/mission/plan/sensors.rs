@@ -283,7 +283,7 @@ mod tests {
             }
         }
         // JSON too, at the same path.
-        let mut plan = crate::scenarios::nice_calvi();
+        let mut plan = crate::mission::scenarios::nice_calvi();
         plan.payload_profiles[0].sensors = vec![SensorUse::Default("GPCTD".into())];
         let json = serde_json::to_string(&plan).unwrap().replace(
             "[\"GPCTD\"]",

@@ -41,7 +41,7 @@ proptest! {
         edits in prop::collection::vec((any::<usize>(), any::<u8>(), byte()), 1..6),
     ) {
         let vehicle = SeaExplorer::default_config();
-        let plan = crate::scenarios::nice_calvi().validate(&vehicle, "plan").unwrap();
+        let plan = crate::mission::scenarios::nice_calvi().validate(&vehicle, "plan").unwrap();
         let now_s = plan.start_time_s + 86_400.0;
         let bytes = mutate(REPORT, &edits);
         let Ok(body) = serde_json::from_slice::<SurfacingBody>(&bytes) else {
@@ -65,7 +65,7 @@ proptest! {
 #[test]
 fn the_seed_report_is_checked() {
     let vehicle = SeaExplorer::default_config();
-    let plan = crate::scenarios::nice_calvi()
+    let plan = crate::mission::scenarios::nice_calvi()
         .validate(&vehicle, "plan")
         .unwrap();
     let body: SurfacingBody = serde_json::from_str(REPORT).unwrap();

@@ -367,7 +367,7 @@ mod tests {
     use crate::env::analytic::DeepOcean;
     use crate::geo::{heading_difference_deg, offset_ned};
     use crate::mission::guidance::HeadingDecision;
-    use crate::scenarios;
+    use crate::mission::scenarios;
     use crate::supervision::{CycleCurrent, EnergyReading, Fix};
     use crate::vehicle::seaexplorer::SeaExplorer;
 

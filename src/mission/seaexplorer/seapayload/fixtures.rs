@@ -83,7 +83,7 @@ pub(super) fn zones_of(s: &SensorUse) -> (&str, &[SensorZone], bool) {
 
 /// A Nice → Calvi plan flying `profile`.
 pub(super) fn plan_with(profile: PayloadProfile) -> MissionPlan {
-    let mut plan = crate::scenarios::nice_calvi();
+    let mut plan = crate::mission::scenarios::nice_calvi();
     for s in &mut plan.segments {
         s.payload_profile = profile.name.clone();
     }

@@ -4,8 +4,8 @@
 use crate::env::scenario::LigurianSea;
 use crate::mission::{MissionPlan, PlanFormat};
 
-pub const NICE_CALVI_TOML: &str = include_str!("../examples/nice-calvi.toml");
-pub const SEA041_TOML: &str = include_str!("../examples/sea041.toml");
+pub const NICE_CALVI_TOML: &str = include_str!("../../examples/nice-calvi.toml");
+pub const SEA041_TOML: &str = include_str!("../../examples/sea041.toml");
 
 /// The single Nice → Calvi transect of `glidepath demo`.
 pub fn nice_calvi() -> MissionPlan {
