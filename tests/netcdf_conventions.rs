@@ -211,7 +211,7 @@ fn fixture(dir: &Path, name: &str, f: &Fixture) -> PathBuf {
     p
 }
 
-fn load(paths: &[PathBuf]) -> glidepath::env::grid::GridCurrentField {
+fn load(paths: &[PathBuf]) -> glidepath::env::grid::currents::GridCurrentField {
     currents::load_currents(
         paths,
         None,
@@ -307,7 +307,10 @@ fn longitudes_0_to_360_answer_western_queries() {
         panic!("currents")
     };
     assert!(r.lon_0_360);
-    assert_eq!((r.lon_min, r.lon_max), (-20.0, -5.0));
+    assert_eq!(
+        (r.extent.lon_west_deg, r.extent.lon_east_deg),
+        (-20.0, -5.0)
+    );
 }
 
 #[test]
@@ -977,7 +980,10 @@ fn rotated_pole_grids_rotate_positions_and_grid_relative_components() {
     );
     // The extents are geographic: the grid spans about 47.7–53.8 °N around 18 °E.
     assert!(
-        r.lat_min > 47.0 && r.lat_max < 54.5 && r.lon_min < 14.0 && r.lon_max > 22.0,
+        r.extent.lat_south_deg > 47.0
+            && r.extent.lat_north_deg < 54.5
+            && r.extent.lon_west_deg < 14.0
+            && r.extent.lon_east_deg > 22.0,
         "{r:?}"
     );
 }
@@ -1045,7 +1051,10 @@ fn lambert_conformal_grids_map_positions_and_components() {
         r.grid_mapping
     );
     assert!(
-        r.lon_min > -97.5 && r.lon_max < -96.5 && r.lat_min > 36.8 && r.lat_max < 37.7,
+        r.extent.lon_west_deg > -97.5
+            && r.extent.lon_east_deg < -96.5
+            && r.extent.lat_south_deg > 36.8
+            && r.extent.lat_north_deg < 37.7,
         "{r:?}"
     );
     assert!(

@@ -197,7 +197,8 @@ fn gzip(bytes: &[u8]) -> Vec<u8> {
 fn netcdf_seed() -> &'static [u8] {
     static SEED: OnceLock<Vec<u8>> = OnceLock::new();
     SEED.get_or_init(|| {
-        use glidepath::env::grid::{Axis, GridCurrentField};
+        use glidepath::env::grid::Axis;
+        use glidepath::env::grid::currents::GridCurrentField;
         let time = Axis::new("time", vec![1.7e9, 1.7e9 + 86_400.0]).unwrap();
         let depth = Axis::new("depth", vec![0.5, 100.0]).unwrap();
         let lat = Axis::new("latitude", vec![43.0, 43.5, 44.0]).unwrap();

@@ -25,13 +25,7 @@ pub(super) fn compare(paths: &[PathBuf], env_opts: &EnvOptions, json: bool) -> R
     let mut results = Vec::new();
     for (label, plan, origin) in &plans {
         let resolved = plan.validate(&vehicle, origin)?;
-        let env = load_environment(env_opts, plan)?;
-        // Waypoints outside the bathymetry are flown as over deep water (the run summary names it).
-        glidepath::mission::seabed::check_waypoints_against(
-            &resolved,
-            env.bathymetry.as_ref(),
-            origin,
-        )?;
+        let env = load_environment(env_opts, plan, &resolved, origin)?;
         let r = run_mission(
             &resolved,
             &vehicle,

@@ -87,8 +87,8 @@ pub(super) fn inspection_text(i: &glidepath::env::netcdf::Inspection) -> String 
                 "longitude".into(),
                 format!(
                     "{:.4}..{:.4} °E, {} values, step {}{}",
-                    r.lon_min,
-                    r.lon_max,
+                    r.extent.lon_west_deg,
+                    r.extent.lon_east_deg,
                     r.lon_count,
                     step(r.lon_step_deg),
                     if r.lon_0_360 { " (stored 0..360)" } else { "" }
@@ -98,8 +98,8 @@ pub(super) fn inspection_text(i: &glidepath::env::netcdf::Inspection) -> String 
                 "latitude".into(),
                 format!(
                     "{:.4}..{:.4} °N, {} values, step {}{}",
-                    r.lat_min,
-                    r.lat_max,
+                    r.extent.lat_south_deg,
+                    r.extent.lat_north_deg,
                     r.lat_count,
                     step(r.lat_step_deg),
                     if r.lat_descending {
@@ -172,8 +172,8 @@ pub(super) fn inspection_text(i: &glidepath::env::netcdf::Inspection) -> String 
                 "longitude".into(),
                 format!(
                     "{:.4}..{:.4} °E, {} values, step {}",
-                    r.lon_min,
-                    r.lon_max,
+                    r.extent.lon_west_deg,
+                    r.extent.lon_east_deg,
                     r.lon_count,
                     step(r.lon_step_deg)
                 ),
@@ -182,8 +182,8 @@ pub(super) fn inspection_text(i: &glidepath::env::netcdf::Inspection) -> String 
                 "latitude".into(),
                 format!(
                     "{:.4}..{:.4} °N, {} values, step {}",
-                    r.lat_min,
-                    r.lat_max,
+                    r.extent.lat_south_deg,
+                    r.extent.lat_north_deg,
                     r.lat_count,
                     step(r.lat_step_deg)
                 ),

@@ -27,10 +27,8 @@ use simulate::*;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Parser, Subcommand};
 use glidepath::dive::{StepRecord, TimeStep};
-use glidepath::env::analytic::{DeepOcean, FlatSeabed, UniformCurrent, still_water};
-use glidepath::env::density::WaterDensity;
-use glidepath::env::grid::{GridCurrentField, Interpolation};
-use glidepath::env::{Bathymetry, CurrentField, Environment};
+use glidepath::env::grid::Interpolation;
+use glidepath::env::spec::OutsidePolicy;
 use glidepath::mission::{
     MissionPlan, MissionResult, MissionState, PlanFormat, ResolvedPlan, run_mission,
 };
@@ -213,7 +211,7 @@ struct EnvOptions {
     bathymetry_var: Option<String>,
     /// When the plan reaches beyond the current data: `error` (default) or `hold` (the field
     /// is held at its edges and last time, and the run summary says so).
-    #[arg(long, default_value = "error")]
+    #[arg(long, default_value = "error", value_parser = outside_policy_parser())]
     outside: OutsidePolicy,
     /// Interpolation of gridded currents: `linear` or `nearest`.
     #[arg(long, default_value = "linear")]
@@ -229,10 +227,11 @@ struct EnvOptions {
     density: String,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum OutsidePolicy {
-    Error,
-    Hold,
+/// `--outside` takes the library's policy names, listed in the help and in clap's errors.
+fn outside_policy_parser() -> impl clap::builder::TypedValueParser<Value = OutsidePolicy> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(OutsidePolicy::NAMES)
+        .map(|name| name.parse().expect("one of OutsidePolicy::NAMES"))
 }
 
 /// What a SeaExplorer `.msn` does not hold, for `simulate FILE.msn` (refused with other plans,

@@ -30,13 +30,7 @@ pub(super) fn simulate(
     }
     let vehicle = load_vehicle(opts.env.vehicle.as_deref())?;
     let resolved = plan.validate(&vehicle, origin)?;
-    let env = load_environment(&opts.env, &plan)?;
-    // Waypoints outside the bathymetry are flown as over deep water (the run summary names it).
-    glidepath::mission::seabed::check_waypoints_against(
-        &resolved,
-        env.bathymetry.as_ref(),
-        origin,
-    )?;
+    let env = load_environment(&opts.env, &plan, &resolved, origin)?;
     let provenance = run_provenance(opts, files, &env)?;
     let mut plan_notes = plan_notes.to_vec();
     let start = match &opts.resume {
@@ -109,13 +103,8 @@ pub(super) fn simulate(
             "{}",
             report::metrics_table(&result.metrics, Some(compute_ms))
         );
-        if let Some(f) = &env.file_currents {
-            if f.fallback_samples() > 0 {
-                println!(
-                    "\n  note: {} current samples had no valid data around them (land) and used zero current",
-                    f.fallback_samples()
-                );
-            }
+        if let Some(note) = env.fallback_note() {
+            println!("\n  note: {note}");
         }
     }
     if let Some(dir) = &opts.out {

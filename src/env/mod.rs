@@ -13,6 +13,7 @@ pub mod grid;
 pub mod netcdf;
 pub mod projection;
 pub mod scenario;
+pub mod spec;
 
 use crate::geo::GeoPoint;
 use serde::{Deserialize, Serialize};
@@ -57,6 +58,21 @@ pub trait CurrentField: Send + Sync {
     fn describe(&self) -> String;
 }
 
+/// A shared field is the field: a loaded file's grid is flown and its fallback samples read after.
+impl<T: CurrentField + ?Sized> CurrentField for std::sync::Arc<T> {
+    fn current_at(&self, time_s: f64, depth_m: f64, position: GeoPoint) -> Current {
+        (**self).current_at(time_s, depth_m, position)
+    }
+
+    fn depth_levels_m(&self) -> &[f64] {
+        (**self).depth_levels_m()
+    }
+
+    fn describe(&self) -> String {
+        (**self).describe()
+    }
+}
+
 /// Depth of the seabed below the sea surface.
 pub trait Bathymetry: Send + Sync {
     /// Seabed depth in metres, positive down, at a position; negative or zero on land.
@@ -65,6 +81,43 @@ pub trait Bathymetry: Send + Sync {
 
     /// One line saying what this bathymetry is, for run summaries.
     fn describe(&self) -> String;
+}
+
+/// What an environment dataset holds, as the service registers, stores and serves it
+/// (`currents`, `bathymetry`: the same words in JSON and in the database).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DatasetKind {
+    Currents,
+    Bathymetry,
+}
+
+impl DatasetKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Currents => "currents",
+            Self::Bathymetry => "bathymetry",
+        }
+    }
+}
+
+impl std::fmt::Display for DatasetKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for DatasetKind {
+    type Err = String;
+
+    /// The kind a word names; the error says which words there are.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "currents" => Ok(Self::Currents),
+            "bathymetry" => Ok(Self::Bathymetry),
+            _ => Err(format!("`{s}`: give `currents` or `bathymetry`")),
+        }
+    }
 }
 
 /// What a simulation flies through: currents, seabed and the water's density.

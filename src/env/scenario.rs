@@ -7,7 +7,8 @@
 //! meandering by ±5 km every 4 days); a weaker West Corsica Current flows north-east off Corsica.
 //! The seabed deepens from each coast over ~10 km to a 2700 m abyssal plain.
 
-use super::grid::{Axis, GridCurrentField, GridError};
+use super::grid::currents::GridCurrentField;
+use super::grid::{Axis, GridError};
 use super::{Bathymetry, Current, CurrentField};
 use crate::geo::{GeoPoint, LocalFrame};
 

@@ -11,8 +11,10 @@
 
 use super::AppState;
 use super::problem::{ApiResult, Problem};
+use crate::env::DatasetKind;
 use crate::env::analytic::{DeepOcean, UniformCurrent};
-use crate::env::grid::{GridBathymetry, GridCurrentField};
+use crate::env::grid::bathymetry::GridBathymetry;
+use crate::env::grid::currents::GridCurrentField;
 use crate::env::netcdf::bathymetry::load_bathymetry;
 use crate::env::netcdf::currents::{Window, load_currents};
 use crate::env::{Bathymetry, Current, CurrentField};
@@ -437,7 +439,10 @@ impl AppState {
         time_s: f64,
         position: GeoPoint,
     ) -> ApiResult<Option<crate::mission::seabed::Sounding>> {
-        let Some((row, loaded)) = self.dataset("bathymetry", time_s, position).await? else {
+        let Some((row, loaded)) = self
+            .dataset(DatasetKind::Bathymetry, time_s, position)
+            .await?
+        else {
             return Ok(None);
         };
         let (_, seabed) = environment(None, Some(&loaded));
@@ -454,7 +459,7 @@ impl AppState {
     /// the next newest is used, down to none (still water, deep ocean).
     async fn dataset(
         &self,
-        kind: &str,
+        kind: DatasetKind,
         time_s: f64,
         position: GeoPoint,
     ) -> ApiResult<Option<(DatasetRow, Arc<Loaded>)>> {
@@ -472,8 +477,8 @@ impl AppState {
             let path = PathBuf::from(row.local_path.clone().unwrap_or_else(|| row.source.clone()));
             let r = row.clone();
             let loaded = tokio::task::spawn_blocking(move || -> Result<Loaded, String> {
-                match r.kind.as_str() {
-                    "currents" => load_currents(
+                match r.kind {
+                    DatasetKind::Currents => load_currents(
                         &[path],
                         r.east_var.as_deref(),
                         r.north_var.as_deref(),
@@ -484,7 +489,7 @@ impl AppState {
                     )
                     .map(|(f, _)| Loaded::Currents(f))
                     .map_err(|e| e.to_string()),
-                    _ => load_bathymetry(&path, r.variable.as_deref(), None)
+                    DatasetKind::Bathymetry => load_bathymetry(&path, r.variable.as_deref(), None)
                         .map(|(b, _)| Loaded::Bathymetry(b))
                         .map_err(|e| e.to_string()),
                 }
@@ -521,8 +526,12 @@ impl AppState {
         let fix = model
             .last_fix
             .ok_or_else(|| Problem::internal("the internal model has no fix"))?;
-        let currents = self.dataset("currents", fix.time_s, fix.position).await?;
-        let bathymetry = self.dataset("bathymetry", fix.time_s, fix.position).await?;
+        let currents = self
+            .dataset(DatasetKind::Currents, fix.time_s, fix.position)
+            .await?;
+        let bathymetry = self
+            .dataset(DatasetKind::Bathymetry, fix.time_s, fix.position)
+            .await?;
         let budget = self.config.max_forecast_steps;
         let resolved = Arc::new(ctx.resolved.with_step_budget(budget));
         let vehicle = ctx.vehicle.clone();
@@ -648,10 +657,10 @@ impl AppState {
         Option<String>,
     )> {
         let currents = self
-            .dataset("currents", plan.start_time_s, plan.start)
+            .dataset(DatasetKind::Currents, plan.start_time_s, plan.start)
             .await?;
         let bathymetry = self
-            .dataset("bathymetry", plan.start_time_s, plan.start)
+            .dataset(DatasetKind::Bathymetry, plan.start_time_s, plan.start)
             .await?;
         let c = currents.as_ref().map(|(_, l)| l.clone());
         let b = bathymetry.as_ref().map(|(_, l)| l.clone());

@@ -5,7 +5,9 @@ use super::{
     AxisRole, NetcdfError, Region, Source, attr_f64, attr_string, axis_role, content, index_range,
     into_turn, lon_extent, read_axis, regular_step,
 };
-use crate::env::grid::{Axis, GridBathymetry};
+use crate::env::grid::Axis;
+use crate::env::grid::bathymetry::GridBathymetry;
+use crate::geo::extent::Extent;
 use netcdf_reader::types::{NcSliceInfo, NcSliceInfoElem, NcVariable};
 use serde::Serialize;
 use std::path::Path;
@@ -165,11 +167,9 @@ pub struct BathymetryReport {
     pub file: String,
     pub variable: FoundBathymetry,
     /// Western and eastern edges in −180..180 (the eastern one west of the western one across
-    /// the antimeridian): read them with [`BathymetryReport::extent`].
-    pub lon_min: f64,
-    pub lon_max: f64,
-    pub lat_min: f64,
-    pub lat_max: f64,
+    /// the antimeridian), and the latitudes: `lon_min`, `lon_max`, `lat_min`, `lat_max` in JSON.
+    #[serde(flatten)]
+    pub extent: Extent,
     pub lon_count: usize,
     pub lat_count: usize,
     pub lon_step_deg: Option<f64>,
@@ -186,13 +186,6 @@ pub struct BathymetryReport {
     pub fill_value: Option<f64>,
 }
 
-impl BathymetryReport {
-    /// The box the grid covers (`None` only for a report with no finite edges).
-    pub fn extent(&self) -> Option<crate::geo::LonLatBox> {
-        crate::geo::LonLatBox::new(self.lon_min, self.lon_max, self.lat_min, self.lat_max)
-    }
-}
-
 struct Layout {
     lat_dim: usize,
     lon_dim: usize,
@@ -204,7 +197,7 @@ struct Layout {
 
 fn layout(src: &Source, var: &str) -> Result<Layout, NetcdfError> {
     let v = src.variable(var)?;
-    if super::grid_mapping(src, v)?.is_some() {
+    if super::grid_mapping::grid_mapping(src, v)?.is_some() {
         return Err(content(
             &src.path,
             format!(
@@ -360,13 +353,15 @@ pub(crate) fn inspect_source(
         y0 = y1 + 1;
     }
     let var = src.variable(&found.name)?;
-    let (lon_min, lon_max) = lon_extent(&l.lon);
+    let (lon_west_deg, lon_east_deg) = lon_extent(&l.lon);
     Ok(BathymetryReport {
         file: src.path.clone(),
-        lon_min,
-        lon_max,
-        lat_min: l.lat.iter().cloned().fold(f64::INFINITY, f64::min),
-        lat_max: l.lat.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+        extent: Extent {
+            lon_west_deg,
+            lon_east_deg,
+            lat_south_deg: l.lat.iter().cloned().fold(f64::INFINITY, f64::min),
+            lat_north_deg: l.lat.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+        },
         lon_count: l.lon.len(),
         lat_count: l.lat.len(),
         lon_step_deg: regular_step(&l.lon),

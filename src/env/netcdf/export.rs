@@ -3,7 +3,7 @@
 //! a MEDSEA-like file.
 
 use super::NetcdfError;
-use crate::env::grid::GridCurrentField;
+use crate::env::grid::currents::GridCurrentField;
 use netcdf_writer::{NcAttrValue, NcFileBuilder, NcWriteOptions};
 use std::path::Path;
 

@@ -5,8 +5,10 @@
 //! glider. Registering one queues a replanning job for every mission it covers.
 
 use super::parse_time;
+use crate::env::DatasetKind;
 use crate::env::netcdf::bathymetry::inspect_bathymetry;
 use crate::env::netcdf::currents::inspect_currents;
+use crate::geo::extent::Extent;
 use crate::service::AppState;
 use crate::service::auth::Caller;
 use crate::service::extract::{JsonBody, PathId, QueryParams};
@@ -49,7 +51,8 @@ pub struct NewDataset {
 #[derive(Debug, Serialize, Deserialize, ToSchema)]
 pub struct DatasetView {
     pub id: String,
-    pub kind: String,
+    #[schema(value_type = String)]
+    pub kind: DatasetKind,
     pub name: String,
     pub source: String,
     /// `fetching`, `ready` or `failed`.
@@ -69,6 +72,7 @@ pub struct DatasetView {
 
 impl DatasetView {
     fn from_row(d: DatasetRow, replan_jobs: Vec<String>) -> Self {
+        let edge = |deg: fn(&Extent) -> f64| d.extent.as_ref().map(deg);
         Self {
             id: d.id,
             kind: d.kind,
@@ -78,10 +82,10 @@ impl DatasetView {
             error: d.error,
             valid_from: d.valid_from_s.map(crate::report::rfc3339),
             valid_to: d.valid_to_s.map(crate::report::rfc3339),
-            lat_min_deg: d.lat_min_deg,
-            lat_max_deg: d.lat_max_deg,
-            lon_min_deg: d.lon_min_deg,
-            lon_max_deg: d.lon_max_deg,
+            lat_min_deg: edge(|e| e.lat_south_deg),
+            lat_max_deg: edge(|e| e.lat_north_deg),
+            lon_min_deg: edge(|e| e.lon_west_deg),
+            lon_max_deg: edge(|e| e.lon_east_deg),
             created_at: d.created_at,
             replan_jobs,
         }
@@ -136,27 +140,21 @@ pub fn read_coverage(row: &mut DatasetRow, path: &Path) -> Result<(), String> {
             .map(|t| t.timestamp_micros() as f64 / 1e6)
             .ok()
     };
-    match row.kind.as_str() {
-        "currents" => {
+    match row.kind {
+        DatasetKind::Currents => {
             let r = inspect_currents(
                 &[path.to_path_buf()],
                 row.east_var.as_deref(),
                 row.north_var.as_deref(),
             )
             .map_err(|e| e.to_string())?;
-            row.lat_min_deg = Some(r.lat_min);
-            row.lat_max_deg = Some(r.lat_max);
-            row.lon_min_deg = Some(r.lon_min);
-            row.lon_max_deg = Some(r.lon_max);
+            row.extent = Some(r.extent);
             row.valid_from_s = row.valid_from_s.or_else(|| parse(&r.time_start));
             row.valid_to_s = row.valid_to_s.or_else(|| parse(&r.time_end));
         }
-        _ => {
+        DatasetKind::Bathymetry => {
             let r = inspect_bathymetry(path, row.variable.as_deref()).map_err(|e| e.to_string())?;
-            row.lat_min_deg = Some(r.lat_min);
-            row.lat_max_deg = Some(r.lat_max);
-            row.lon_min_deg = Some(r.lon_min);
-            row.lon_max_deg = Some(r.lon_max);
+            row.extent = Some(r.extent);
         }
     }
     row.local_path = Some(path.display().to_string());
@@ -210,12 +208,10 @@ pub async fn register(
     JsonBody(body): JsonBody<NewDataset>,
 ) -> ApiResult<(StatusCode, Json<DatasetView>)> {
     caller.require_pilot()?;
-    if !matches!(body.kind.as_str(), "currents" | "bathymetry") {
-        return Err(Problem::invalid(
-            "kind",
-            format!("`{}`: give `currents` or `bathymetry`", body.kind),
-        ));
-    }
+    let kind: DatasetKind = body
+        .kind
+        .parse()
+        .map_err(|message: String| Problem::invalid("kind", message))?;
     let name = crate::names::checked_name(&body.name, 200)
         .map_err(|e| Problem::invalid("name", e.message))?;
     let valid_from_s = body
@@ -262,7 +258,7 @@ pub async fn register(
     };
     let mut row = DatasetRow {
         id: new_id(),
-        kind: body.kind.clone(),
+        kind,
         name,
         source: source.clone(),
         local_path: None,
@@ -271,10 +267,7 @@ pub async fn register(
         variable: body.variable,
         valid_from_s,
         valid_to_s,
-        lat_min_deg: None,
-        lat_max_deg: None,
-        lon_min_deg: None,
-        lon_max_deg: None,
+        extent: None,
         status: "fetching".into(),
         error: None,
         created_at: crate::service::now_rfc3339(),
