@@ -2,8 +2,10 @@
 //! once per server and kept; still water and a deep ocean where none covers it.
 
 use super::error::{EngineError, EngineResult};
+use crate::env::DatasetKind;
 use crate::env::analytic::{DeepOcean, UniformCurrent};
-use crate::env::grid::{GridBathymetry, GridCurrentField};
+use crate::env::grid::bathymetry::GridBathymetry;
+use crate::env::grid::currents::GridCurrentField;
 use crate::env::netcdf::bathymetry::load_bathymetry;
 use crate::env::netcdf::currents::{Window, load_currents};
 use crate::env::{Bathymetry, Current, CurrentField};
@@ -46,7 +48,10 @@ impl AppState {
         time_s: f64,
         position: GeoPoint,
     ) -> EngineResult<Option<crate::mission::seabed::Sounding>> {
-        let Some((row, loaded)) = self.dataset("bathymetry", time_s, position).await? else {
+        let Some((row, loaded)) = self
+            .dataset(DatasetKind::Bathymetry, time_s, position)
+            .await?
+        else {
             return Ok(None);
         };
         let (_, seabed) = environment(None, Some(&loaded));
@@ -63,7 +68,7 @@ impl AppState {
     /// the next newest is used, down to none (still water, deep ocean).
     pub(super) async fn dataset(
         &self,
-        kind: &str,
+        kind: DatasetKind,
         time_s: f64,
         position: GeoPoint,
     ) -> EngineResult<Option<(DatasetRow, Arc<Loaded>)>> {
@@ -81,8 +86,8 @@ impl AppState {
             let path = PathBuf::from(row.local_path.clone().unwrap_or_else(|| row.source.clone()));
             let r = row.clone();
             let loaded = tokio::task::spawn_blocking(move || -> Result<Loaded, String> {
-                match r.kind.as_str() {
-                    "currents" => load_currents(
+                match r.kind {
+                    DatasetKind::Currents => load_currents(
                         &[path],
                         r.east_var.as_deref(),
                         r.north_var.as_deref(),
@@ -93,7 +98,7 @@ impl AppState {
                     )
                     .map(|(f, _)| Loaded::Currents(f))
                     .map_err(|e| e.to_string()),
-                    _ => load_bathymetry(&path, r.variable.as_deref(), None)
+                    DatasetKind::Bathymetry => load_bathymetry(&path, r.variable.as_deref(), None)
                         .map(|(b, _)| Loaded::Bathymetry(b))
                         .map_err(|e| e.to_string()),
                 }

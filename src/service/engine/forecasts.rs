@@ -4,6 +4,7 @@
 use super::MissionContext;
 use super::datasets::environment;
 use super::error::{EngineError, EngineResult};
+use crate::env::DatasetKind;
 use crate::mission::ResolvedPlan;
 use crate::service::AppState;
 use crate::store::forecast_record::{
@@ -31,8 +32,12 @@ impl AppState {
         let fix = model
             .last_fix
             .ok_or_else(|| EngineError::InvalidReport("the internal model has no fix".into()))?;
-        let currents = self.dataset("currents", fix.time_s, fix.position).await?;
-        let bathymetry = self.dataset("bathymetry", fix.time_s, fix.position).await?;
+        let currents = self
+            .dataset(DatasetKind::Currents, fix.time_s, fix.position)
+            .await?;
+        let bathymetry = self
+            .dataset(DatasetKind::Bathymetry, fix.time_s, fix.position)
+            .await?;
         let budget = self.config.max_forecast_steps;
         let resolved = Arc::new(ctx.resolved.with_step_budget(budget));
         let vehicle = ctx.vehicle.clone();
@@ -127,10 +132,10 @@ impl AppState {
         Option<String>,
     )> {
         let currents = self
-            .dataset("currents", plan.start_time_s, plan.start)
+            .dataset(DatasetKind::Currents, plan.start_time_s, plan.start)
             .await?;
         let bathymetry = self
-            .dataset("bathymetry", plan.start_time_s, plan.start)
+            .dataset(DatasetKind::Bathymetry, plan.start_time_s, plan.start)
             .await?;
         let c = currents.as_ref().map(|(_, l)| l.clone());
         let b = bathymetry.as_ref().map(|(_, l)| l.clone());
