@@ -4,7 +4,7 @@
 
 use super::*;
 use glidepath::env::spec::coverage::MissionWindow;
-use glidepath::env::spec::load::DensityLogReader;
+use glidepath::env::spec::load::{DensityLogReader, DensitySamples};
 use glidepath::env::spec::{BathymetrySpec, CurrentsSpec, DensitySpec, EnvironmentSpec};
 
 pub(super) use glidepath::env::spec::load::LoadedEnvironment;
@@ -28,10 +28,7 @@ impl EnvOptions {
 struct SeaExplorerPayloadLogs;
 
 impl DensityLogReader for SeaExplorerPayloadLogs {
-    fn density_samples(
-        &self,
-        paths: &[PathBuf],
-    ) -> Result<Option<Vec<(f64, f64)>>, Box<dyn std::error::Error + Send + Sync>> {
+    fn density_samples(&self, paths: &[PathBuf]) -> DensitySamples {
         use glidepath::vehicle::seaexplorer::formats::{
             LogKind, decode_log, log_name, parse_pld1_ctd,
         };

@@ -55,25 +55,23 @@ pub enum EnvironmentError {
     DensityLogs(Box<dyn std::error::Error + Send + Sync>),
 }
 
+/// `(depth_m, density_kg_m3)` samples read from logs, `None` when they are not logs the reader
+/// knows, or why they could not be read.
+pub type DensitySamples = Result<Option<Vec<(f64, f64)>>, Box<dyn std::error::Error + Send + Sync>>;
+
 /// Reads density samples from logs env cannot parse itself (a vehicle's payload logs: their
 /// parsers live above env).
 pub trait DensityLogReader {
     /// `(depth_m, density_kg_m3)` samples from the files, or `None` when they are not logs
     /// this reader knows (then they are read as a profile table).
-    fn density_samples(
-        &self,
-        paths: &[PathBuf],
-    ) -> Result<Option<Vec<(f64, f64)>>, Box<dyn std::error::Error + Send + Sync>>;
+    fn density_samples(&self, paths: &[PathBuf]) -> DensitySamples;
 }
 
 /// For callers without logs: every density file is a profile table.
 pub struct NoDensityLogs;
 
 impl DensityLogReader for NoDensityLogs {
-    fn density_samples(
-        &self,
-        _paths: &[PathBuf],
-    ) -> Result<Option<Vec<(f64, f64)>>, Box<dyn std::error::Error + Send + Sync>> {
+    fn density_samples(&self, _paths: &[PathBuf]) -> DensitySamples {
         Ok(None)
     }
 }
@@ -314,11 +312,7 @@ mod tests {
     fn density_logs_are_read_by_the_reader_that_knows_them() {
         struct Ctd;
         impl DensityLogReader for Ctd {
-            fn density_samples(
-                &self,
-                _paths: &[PathBuf],
-            ) -> Result<Option<Vec<(f64, f64)>>, Box<dyn std::error::Error + Send + Sync>>
-            {
+            fn density_samples(&self, _paths: &[PathBuf]) -> DensitySamples {
                 Ok(Some(vec![(1.0, 1027.0), (200.0, 1028.5)]))
             }
         }

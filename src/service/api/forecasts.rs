@@ -201,9 +201,9 @@ impl ForecastView {
                 cycles: f.energy_cycles,
                 readings: f.energy_readings,
             },
-            buoyancy: f.buoyancy.clone(),
+            buoyancy: f.buoyancy,
             surface_time_s: f.surface_time_s,
-            next_dive: f.next_dive.clone(),
+            next_dive: f.next_dive,
             waypoints: f.waypoints.clone(),
             end: EndView {
                 time: crate::time::rfc3339(f.end.time_s),

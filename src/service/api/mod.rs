@@ -5,6 +5,7 @@ pub mod datasets;
 pub mod forecasts;
 pub mod gliders;
 pub mod missions;
+pub mod plans;
 pub mod simulations;
 pub mod surfacings;
 pub mod telemetry;
@@ -37,9 +38,9 @@ pub fn routes(telemetry_max_bytes: usize) -> OpenApiRouter<AppState> {
         .routes(routes!(missions::start))
         .routes(routes!(missions::pause))
         .routes(routes!(missions::end))
-        .routes(routes!(missions::amend))
-        .routes(routes!(missions::plans))
-        .routes(routes!(missions::plan))
+        .routes(routes!(plans::amend))
+        .routes(routes!(plans::plans))
+        .routes(routes!(plans::plan))
         .routes(routes!(missions::events))
         .routes(routes!(forecasts::forecast))
         .routes(routes!(forecasts::forecasts))

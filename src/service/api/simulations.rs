@@ -1,6 +1,6 @@
 //! `/v1/simulations`: an ad hoc plan run as a background job, for pilots comparing options.
 
-use super::missions::checked_plan;
+use super::plans::checked_plan;
 use crate::service::AppState;
 use crate::service::api::datasets::JobView;
 use crate::service::auth::Caller;
