@@ -61,8 +61,9 @@ pub struct PlanVersionView {
     pub created_at: String,
 }
 
-/// One change to a plan, as the API carries it ([`crate::mission::amendments::Amendment`] is
-/// the rule). Only segments not yet flown may change.
+// The wire form of `mission::amendments::Amendment`, which holds the rules; this one carries the
+// OpenAPI schema (its doc comment is the schema's description).
+/// One change to a plan. Only segments not yet flown may change.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(tag = "op", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Amendment {
