@@ -14,7 +14,7 @@
 //! The simulation core is pure and deterministic: no files, no clock, randomness only from the
 //! plan's seed. It is [`geo`], [`stats`], [`time`], [`vehicle`], [`dive`], [`mission`],
 //! [`supervision`], [`report`] (which formats; callers write) and [`env`] except
-//! `env::netcdf`, `env::fetch` and `env::data_dirs`. Those read files and the network, as do [`io`], [`store`]
+//! `env::netcdf`, `env::spec::load`, `env::fetch` and `env::data_dirs`. Those read files and the network, as do [`io`], [`store`]
 //! (the database) and [`service`] (HTTP, clocks); the `glidepath` binary is the CLI over all.
 
 pub mod dive;
