@@ -213,7 +213,7 @@ impl From<format1::Stored> for ForecastRecord {
             .and_then(format1::source);
         let last_cycle = v.last_cycle.map(|c| CycleObservation {
             current: c.current.map(Into::into),
-            source: c.current_source.as_deref().and_then(format1::source),
+            source,
             energy_used_j: c.energy_used_wh.map(|wh| wh * 3600.0),
             energy_predicted_j: c.energy_predicted_wh.map(|wh| wh * 3600.0),
             waypoints_passed: c.waypoints_passed,
