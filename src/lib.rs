@@ -7,13 +7,14 @@
 //! - [`vehicle`]: the glider level behind the [`vehicle::Vehicle`] trait (SeaExplorer).
 //! - [`dive`]: one surfacing-to-surfacing cycle.
 //! - [`mission`]: plans, the resumable mission state, the mission loop, fleets, metrics.
+//! - [`planning`]: adjacency matrices flown with the simulator, tours, routes and fleets.
 //! - [`report`]: CSV, JSON and GeoJSON outputs and the text tables.
 //! - [`geo`]: WGS84 geodesy and the longitude/latitude boxes datasets cover.
 //! - [`names`]: the rule for names people give things.
 //!
 //! The simulation core is pure and deterministic: no files, no clock, randomness only from the
 //! plan's seed. It is [`geo`], [`stats`], [`time`], [`vehicle`], [`dive`], [`mission`],
-//! [`supervision`], [`report`] (which formats; callers write) and [`env`] except
+//! [`supervision`], [`planning`], [`report`] (which formats; callers write) and [`env`] except
 //! `env::netcdf`, `env::spec::load`, `env::fetch` and `env::data_dirs`. Those read files and the network, as do [`io`], [`store`]
 //! (the database) and [`service`] (HTTP, clocks); the `glidepath` binary is the CLI over all.
 
@@ -23,6 +24,7 @@ pub mod geo;
 pub mod io;
 pub mod mission;
 pub mod names;
+pub mod planning;
 pub mod report;
 pub mod service;
 pub mod stats;

@@ -4,7 +4,7 @@
 //! The layers, lowest first, are the folder layout's: plain helpers (`time`, `names`, `stats`,
 //! `geo`), the environment (`env`), the vehicle models (`vehicle`), reading files (`io`), one
 //! dive (`dive`), a whole mission (`mission`), the internal model of a mission being flown
-//! (`supervision`), reports (`report`), storage (`store`) and the service (`service`). Code in a
+//! (`supervision`), path planning (`planning`), reports (`report`), storage (`store`) and the service (`service`). Code in a
 //! layer may name its own layer and those below it, never one above (its tests included): a
 //! planner, an ensemble or a picture plugs in on top without the core knowing of it.
 
@@ -20,6 +20,7 @@ const LAYERS: &[&[&str]] = &[
     &["dive"],
     &["mission"],
     &["supervision"],
+    &["planning"],
     &["report"],
     &["store"],
     &["service"],

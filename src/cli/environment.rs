@@ -3,7 +3,7 @@
 //! the SeaExplorer payload logs' CTD as density, and the refusal of waypoints on land.
 
 use super::*;
-use glidepath::env::spec::coverage::MissionWindow;
+pub(super) use glidepath::env::spec::coverage::MissionWindow;
 use glidepath::env::spec::load::{DensityLogReader, DensitySamples};
 use glidepath::env::spec::{BathymetrySpec, CurrentsSpec, DensitySpec, EnvironmentSpec};
 
@@ -73,14 +73,25 @@ pub(super) fn load_environment(
         start_s: plan.start_time.timestamp() as f64,
         max_duration_days: plan.limits.max_duration_days,
     };
-    let env = opts.spec()?.load(
-        &window,
-        scenarios::ligurian_sea_for(plan),
-        &SeaExplorerPayloadLogs,
-    )?;
+    let env = load_environment_over(opts, &window, plan)?;
     // Waypoints outside the bathymetry are flown as over deep water (the run summary names it).
     glidepath::mission::seabed::check_waypoints_against(resolved, env.bathymetry.as_ref(), origin)?;
     Ok(env)
+}
+
+/// The environment named on the command line, loaded over a window (every place and time a
+/// run may reach), with no check of the places against the seabed: planners leave out nodes on
+/// land themselves. `plan` sets the synthetic sea's time origin.
+pub(super) fn load_environment_over(
+    opts: &EnvOptions,
+    window: &MissionWindow,
+    plan: &MissionPlan,
+) -> Result<LoadedEnvironment> {
+    Ok(opts.spec()?.load(
+        window,
+        scenarios::ligurian_sea_for(plan),
+        &SeaExplorerPayloadLogs,
+    )?)
 }
 
 /// What a run flew through, as the summaries print it.

@@ -11,6 +11,7 @@ mod data;
 mod environment;
 mod fetch;
 mod flight;
+mod plan;
 mod plans;
 mod provenance;
 mod service;
@@ -107,6 +108,12 @@ enum Command {
         /// Vehicle configuration whose coefficients start the fit and are compared.
         #[arg(long)]
         vehicle: Option<PathBuf>,
+    },
+    /// Which plan is best: adjacency matrices flown with the simulator, coverage tours,
+    /// time-dependent routes and fleet tours, each answer a plan flown to confirm it.
+    Plan {
+        #[command(subcommand)]
+        command: plan::PlanCommand,
     },
     /// Ocean data files: inspect them, fetch them.
     Data {
@@ -350,6 +357,7 @@ fn run(cli: Cli) -> Result<()> {
             json,
             vehicle,
         } => calibrate(&dirs, edge_s, json, vehicle.as_deref()),
+        Command::Plan { command } => plan::run(command),
         Command::Data { command } => data(command),
         Command::Bench { repeats, filter } => bench::run(repeats.max(1), filter.as_deref()),
         Command::Serve {

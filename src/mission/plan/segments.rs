@@ -90,6 +90,11 @@ impl MissionPlan {
             .collect())
     }
 
+    /// The waypoint a reference names, if any.
+    pub fn waypoint_by_ref(&self, r: &WaypointRef) -> Option<&super::Waypoint> {
+        self.waypoint_index(r).map(|i| &self.waypoints[i])
+    }
+
     fn waypoint_index(&self, r: &WaypointRef) -> Option<usize> {
         match r {
             WaypointRef::Index(i) => (*i < self.waypoints.len()).then_some(*i),

@@ -41,11 +41,13 @@
 mod build;
 mod lines;
 mod options;
+mod write;
 
 #[cfg(test)]
 mod fixtures;
 
 pub use options::{DEFAULT_PAYLOAD_PROFILE, DEFAULT_VALIDATION_DISTANCE_M, MsnOptions};
+pub use write::{WrittenMsn, write_msn};
 
 use crate::mission::plan::MissionPlan;
 use build::build_plan;
