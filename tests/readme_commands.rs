@@ -189,3 +189,37 @@ fn compare_says_what_water_its_variants_flew_through() {
         "{v}"
     );
 }
+
+#[test]
+fn every_planning_example_in_the_readme_runs() {
+    let examples = readme_examples("glidepath plan");
+    assert!(examples.len() >= 6, "{examples:?}");
+    let dir = tempfile::tempdir().unwrap();
+    for mut args in examples {
+        // Outputs go to a scratch directory, not into the checkout.
+        for k in 1..args.len() {
+            if args[k - 1] == "--out" || args[k - 1] == "--out-dir" {
+                args[k] = dir.path().join(&args[k]).display().to_string();
+            }
+        }
+        // The README's shell quoting of `;`-separated lists.
+        let args: Vec<String> = args
+            .iter()
+            .map(|a| a.trim_matches('"').to_string())
+            .collect();
+        let shown = args.join(" ");
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (ok, out, err) = glidepath(&args);
+        assert!(ok, "glidepath {shown}: {err}");
+        assert!(!out.trim().is_empty(), "glidepath {shown} printed nothing");
+    }
+    for written in [
+        "matrices/time_s-deep-slot0.csv",
+        "tour.toml",
+        "tour.msn",
+        "route.toml",
+        "fleet/glider-2.toml",
+    ] {
+        assert!(dir.path().join(written).is_file(), "{written} not written");
+    }
+}

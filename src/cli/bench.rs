@@ -234,5 +234,5 @@ pub fn run(repeats: usize, filter: Option<&str>) -> Result<()> {
             })
         );
     }
-    Ok(())
+    super::bench_planning::run(repeats, filter)
 }

@@ -4,6 +4,7 @@
 
 pub mod alloc;
 mod bench;
+mod bench_planning;
 mod calibrate;
 mod client;
 mod compare;

@@ -383,6 +383,19 @@ impl Graph {
         Ok(index)
     }
 
+    /// Why the straight leg between two nodes (dense indices) may not be flown, if it may not:
+    /// the same test legs of the graph pass.
+    pub fn leg_blocked(
+        &self,
+        a: usize,
+        b: usize,
+        bathymetry: &dyn Bathymetry,
+        need: DepthNeed,
+        nogo: &NoGoZones,
+    ) -> Option<Exclusion> {
+        leg_exclusion(&self.nodes[a], &self.nodes[b], bathymetry, need, nogo)
+    }
+
     /// The next free node id (after every node's, kept or left out).
     pub fn next_id(&self) -> usize {
         self.nodes

@@ -117,6 +117,7 @@ pub fn confirm(
     env: Environment<'_>,
 ) -> Result<ConfirmedPlan, String> {
     let mut plan = plan;
+    // (`f64::max` ignores an unknown, NaN, estimate.)
     plan.limits.max_duration_days = plan
         .limits
         .max_duration_days
@@ -136,5 +137,87 @@ pub fn confirm(
         estimate,
         mean_along_track_current_mps: along_track_current_mps(&result.surfacings),
         flown: result.metrics,
+    })
+}
+
+/// A route and the great-circle plan between the same two nodes, both flown, and which one is
+/// the answer: the better as flown by the objective (time, or energy used), so a planned route
+/// is never worse than flying straight.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RouteChoice {
+    pub route: ConfirmedPlan,
+    pub great_circle: ConfirmedPlan,
+    /// Why the great circle may not be flown (it crosses land, shallows or a no-go zone): then
+    /// it is reported, never chosen.
+    pub great_circle_blocked: Option<String>,
+    pub route_wins: bool,
+}
+
+impl RouteChoice {
+    pub fn chosen(&self) -> &ConfirmedPlan {
+        if self.route_wins {
+            &self.route
+        } else {
+            &self.great_circle
+        }
+    }
+}
+
+/// Flies a route's plan and the great circle (one segment, the template's first profile) and
+/// keeps the better; a plan that does not complete loses to one that does, and a great circle
+/// that is `blocked` (land, shallows, a no-go zone on the way) is never chosen.
+#[allow(clippy::too_many_arguments)]
+pub fn choose_route(
+    template: &MissionPlan,
+    nodes: &[Node],
+    from: usize,
+    to: usize,
+    legs: &[PlannedLeg],
+    estimate: Estimate,
+    validation_distance_m: f64,
+    by_energy: bool,
+    blocked: Option<String>,
+    vehicle: &dyn Vehicle,
+    env: Environment<'_>,
+) -> Result<RouteChoice, String> {
+    let fly = |name: &str, legs: &[PlannedLeg], estimate: Estimate| {
+        let plan = path_plan(
+            template,
+            name,
+            template.start_time,
+            nodes,
+            from,
+            legs,
+            validation_distance_m,
+        );
+        confirm(plan, estimate, vehicle, env)
+    };
+    let route = fly("planned route", legs, estimate)?;
+    let straight = crate::geo::distance_m(nodes[from].position(), nodes[to].position());
+    let great_circle = fly(
+        "great circle",
+        &[PlannedLeg { to, profile: 0 }],
+        Estimate {
+            // The matrix has no estimate of a leg it does not hold.
+            duration_days: f64::NAN,
+            energy_wh: f64::NAN,
+            distance_km: straight / 1000.0,
+        },
+    )?;
+    let score = |c: &ConfirmedPlan| {
+        if c.flown.stop_reason != crate::mission::StopReason::PlanComplete {
+            f64::INFINITY
+        } else if by_energy {
+            c.flown.battery_energy_wh - c.flown.energy_left_wh
+        } else {
+            c.flown.duration_days
+        }
+    };
+    let route_wins = blocked.is_some() || score(&route) <= score(&great_circle);
+    Ok(RouteChoice {
+        route,
+        great_circle,
+        great_circle_blocked: blocked,
+        route_wins,
     })
 }

@@ -128,6 +128,9 @@ fn chain_leg(
     Some((now, cost))
 }
 
+/// Nodes a tour may cover: its table holds every pair (8 bytes each).
+pub const MAX_TOUR_NODES: usize = 2_000;
+
 /// A tour over every node of the matrix from `start` (dense index).
 pub fn plan_tour(
     graph: &Graph,
@@ -137,6 +140,15 @@ pub fn plan_tour(
     criterion: Criterion,
     depart_s: f64,
 ) -> Result<PlannedPath, String> {
+    if m.nodes.len() > MAX_TOUR_NODES {
+        return Err(format!(
+            "a tour covers up to {MAX_TOUR_NODES} nodes and the graph has {}: split the area or use a coarser grid",
+            m.nodes.len()
+        ));
+    }
+    if start >= m.nodes.len() {
+        return Err(format!("start node #{start} is not in the graph"));
+    }
     let table: CostTable = m.closure(criterion, m.slot_at(depart_s));
     let (order, cost, bound) = match method {
         TourMethod::Lawnmower => {
@@ -241,6 +253,12 @@ pub fn plan_fleet(
     criterion: Criterion,
     depart_s: f64,
 ) -> Result<Vec<PlannedPath>, String> {
+    if m.nodes.len() > MAX_TOUR_NODES {
+        return Err(format!(
+            "fleet tours cover up to {MAX_TOUR_NODES} nodes and the graph has {}",
+            m.nodes.len()
+        ));
+    }
     let table = m.closure(criterion, m.slot_at(depart_s));
     let fleet = fleet_tours(&table, launches, targets, objective).map_err(|e| e.to_string())?;
     fleet

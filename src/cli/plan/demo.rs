@@ -37,14 +37,27 @@ pub(super) fn demo(json_out: bool) -> Result<()> {
         .iter()
         .find(|t| t.start != winner.start)
         .expect("two tours");
-    let why = format!(
-        "node {} wins: along its tour the current helps by {:+.3} m/s on average, against {:+.3} m/s from node {} \
-         (the Northern Current flows south-west along the Riviera, so the tour that sweeps with it spends less)",
-        winner.start,
+    let (w, l) = (
         winner.confirmed.mean_along_track_current_mps,
         loser.confirmed.mean_along_track_current_mps,
-        loser.start
     );
+    let margin =
+        winner.confirmed.flown.energy_left_percent - loser.confirmed.flown.energy_left_percent;
+    let why = if w > l {
+        format!(
+            "node {} wins by {margin:.2} % of the pack: the current along its way averages {w:+.3} m/s \
+             against {l:+.3} m/s from node {} (the Northern Current runs south-west along the Riviera: \
+             the order that flies more of its legs with it spends less)",
+            winner.start, loser.start
+        )
+    } else {
+        format!(
+            "node {} wins by {margin:.2} % of the pack, though the current along its way averages \
+             {w:+.3} m/s against {l:+.3} m/s from node {}: the difference comes from its legs' \
+             lengths and cycles, not the current",
+            winner.start, loser.start
+        )
+    };
     if json_out {
         let out = json!({
             "nodes": d.matrix.nodes,

@@ -7,7 +7,9 @@ use super::*;
 use glidepath::geo::distance_m;
 use glidepath::planning::cost::Criterion;
 use glidepath::planning::fleet::FleetObjective;
-use glidepath::planning::planned::{ConfirmedPlan, Estimate, PlannedLeg, confirm, path_plan};
+use glidepath::planning::planned::{
+    ConfirmedPlan, Estimate, PlannedLeg, choose_route, confirm, path_plan,
+};
 use glidepath::planning::planner::{PlannedPath, TourMethod, plan_fleet, plan_route, plan_tour};
 use glidepath::planning::route::Objective;
 use serde_json::json;
@@ -71,15 +73,17 @@ fn flown_json(c: &ConfirmedPlan) -> serde_json::Value {
 
 fn print_flown(label: &str, c: &ConfirmedPlan) {
     let f = &c.flown;
+    let planned = if c.estimate.duration_days.is_finite() {
+        format!(
+            "planned {:>6.2} d {:>7.2} km {:>8.1} Wh",
+            c.estimate.duration_days, c.estimate.distance_km, c.estimate.energy_wh
+        )
+    } else {
+        format!("straight {:>22.2} km {:>11}", c.estimate.distance_km, "")
+    };
     println!(
-        "  {label:<14} planned {:>6.2} d {:>7.2} km {:>8.1} Wh | flown {:>6.2} d {:>7.2} km, {:>6.2} % left ({})",
-        c.estimate.duration_days,
-        c.estimate.distance_km,
-        c.estimate.energy_wh,
-        f.duration_days,
-        f.distance_over_ground_km,
-        f.energy_left_percent,
-        f.stop_reason
+        "  {label:<14} {planned} | flown {:>6.2} d {:>7.2} km, {:>6.2} % left ({})",
+        f.duration_days, f.distance_over_ground_km, f.energy_left_percent, f.stop_reason
     );
 }
 
@@ -215,29 +219,31 @@ pub(super) fn route(
     let (m, _) = fly(&setup, cost.json);
     let depart = setup.resolved.start_time_s;
     let (route, path) = plan_route(&m, ia, ib, objective, depart).map_err(|e| anyhow!("{e}"))?;
-    let routed = confirmed(&setup, "planned route", ia, &path.legs, path.estimate)?;
-    let direct_leg = [PlannedLeg { to: ib, profile: 0 }];
-    let direct_estimate = Estimate {
-        duration_days: f64::NAN,
-        energy_wh: f64::NAN,
-        distance_km: distance_m(a, b) / 1000.0,
-    };
-    let direct = confirmed(&setup, "great circle", ia, &direct_leg, direct_estimate)?;
-    let score = |c: &ConfirmedPlan| match objective {
-        Objective::Time if c.flown.stop_reason == glidepath::mission::StopReason::PlanComplete => {
-            c.flown.duration_days
-        }
-        Objective::Energy
-            if c.flown.stop_reason == glidepath::mission::StopReason::PlanComplete =>
-        {
-            -c.flown.energy_left_wh
-        }
-        _ => f64::INFINITY,
-    };
-    // The answer is never worse than the great circle: when the straight leg flies better, it is
-    // the plan.
-    let route_wins = score(&routed) <= score(&direct);
-    let best = if route_wins { &routed } else { &direct };
+    let choice = choose_route(
+        &setup.template,
+        &setup.graph.nodes,
+        ia,
+        ib,
+        &path.legs,
+        path.estimate,
+        setup.validation_distance_m,
+        objective == Objective::Energy,
+        setup
+            .graph
+            .leg_blocked(
+                ia,
+                ib,
+                setup.env.bathymetry.as_ref(),
+                setup.need,
+                &setup.nogo,
+            )
+            .map(|why| why.to_string()),
+        &setup.vehicle,
+        setup.env.environment(),
+    )
+    .map_err(|m| anyhow!("{m}"))?;
+    let (routed, direct, route_wins) = (&choice.route, &choice.great_circle, choice.route_wins);
+    let best = choice.chosen();
     for p in &out.out {
         write_plan(&best.plan, p)?;
     }
@@ -251,9 +257,10 @@ pub(super) fn route(
             "objective": objective,
             "order": ids(&setup, &path.order),
             "profiles": profiles,
-            "route": flown_json(&routed),
+            "route": flown_json(routed),
             "estimate": path.estimate,
-            "great_circle": flown_json(&direct),
+            "great_circle": flown_json(direct),
+            "great_circle_blocked": choice.great_circle_blocked,
             "chosen": if route_wins { "route" } else { "great-circle" },
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -265,8 +272,8 @@ pub(super) fn route(
         ids(&setup, &path.order),
         profiles
     );
-    print_flown("route", &routed);
-    print_flown("great circle", &direct);
+    print_flown("route", routed);
+    print_flown("great circle", direct);
     println!(
         "  chosen         {}",
         if route_wins {
