@@ -274,6 +274,9 @@ pub(super) fn route(
     );
     print_flown("route", routed);
     print_flown("great circle", direct);
+    if let Some(why) = &choice.great_circle_blocked {
+        println!("  great circle   may not be flown: {why}");
+    }
     println!(
         "  chosen         {}",
         if route_wins {
