@@ -188,6 +188,25 @@ fn a_tour_is_written_as_a_plan_that_simulates_and_as_a_msn() {
 }
 
 #[test]
+fn tours_from_several_starts_are_compared_side_by_side() {
+    let mut args = vec!["plan", "tour", "--grid", GRID, "--start", "0,8", "--json"];
+    args.extend(ENV);
+    let v = json_of(&args);
+    let tours = v["tours"].as_array().unwrap();
+    assert_eq!(tours.len(), 2);
+    assert_eq!(ids(&tours[0]["order"])[0], 0);
+    assert_eq!(ids(&tours[1]["order"])[0], 8);
+    let mut args = vec!["plan", "tour", "--grid", GRID, "--start", "0,8"];
+    args.extend(ENV);
+    let (ok, out, err) = glidepath(&args);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("node 0") && out.contains("node 8") && out.contains("energy left"),
+        "{out}"
+    );
+}
+
+#[test]
 fn a_route_avoids_a_no_go_zone_and_is_compared_with_the_great_circle() {
     let dir = tempfile::tempdir().unwrap();
     let zone = dir.path().join("lane.geojson");

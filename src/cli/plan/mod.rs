@@ -30,9 +30,10 @@ pub(super) enum PlanCommand {
         graph: GraphOptions,
         #[command(flatten)]
         cost: CostOptions,
-        /// Start node id (a grid numbers its nodes row by row from the north-west corner).
-        #[arg(long, default_value_t = 0)]
-        start: usize,
+        /// Start node id (a grid numbers its nodes row by row from the north-west corner);
+        /// several, comma-separated, compare the tours from each side by side.
+        #[arg(long, default_value = "0", value_delimiter = ',')]
+        start: Vec<usize>,
         /// lawnmower, exact (Held–Karp, up to 16 nodes) or heuristic.
         #[arg(long, default_value = "heuristic")]
         method: String,
@@ -372,7 +373,7 @@ pub(super) fn run(command: PlanCommand) -> Result<()> {
             method,
             objective,
             out,
-        } => paths::tour(&graph, &cost, start, &method, &objective, &out),
+        } => paths::tour(&graph, &cost, &start, &method, &objective, &out),
         PlanCommand::Route {
             from,
             to,

@@ -94,7 +94,7 @@ fn ids(setup: &Setup, order: &[usize]) -> Vec<usize> {
 pub(super) fn tour(
     graph: &GraphOptions,
     cost: &CostOptions,
-    start: usize,
+    starts: &[usize],
     method: &str,
     objective: &str,
     out: &PlanOut,
@@ -103,32 +103,39 @@ pub(super) fn tour(
     let criterion: Criterion = objective.parse().map_err(|m: String| anyhow!("--{m}"))?;
     let setup = setup(graph, cost, &[], None)?;
     report_exclusions(&setup.graph);
-    let start_index = setup
-        .graph
-        .require(start)
-        .map_err(|m| anyhow!("--start: {m}"))?;
-    let (m, _) = fly(&setup, cost.json);
-    let path = plan_tour(
-        &setup.graph,
-        &m,
-        start_index,
-        method,
-        criterion,
-        setup.resolved.start_time_s,
-    )
-    .map_err(|e| anyhow!("{e}"))?;
-    let c = confirmed(
-        &setup,
-        &format!("coverage tour from node {start}"),
-        start_index,
-        &path.legs,
-        path.estimate,
-    )?;
-    for p in &out.out {
-        write_plan(&c.plan, p)?;
+    let indices = starts
+        .iter()
+        .map(|&s| setup.graph.require(s).map_err(|m| anyhow!("--start: {m}")))
+        .collect::<Result<Vec<_>>>()?;
+    if !out.out.is_empty() && starts.len() > 1 {
+        bail!("--out writes one tour: give one --start with it");
     }
-    if cost.json {
-        let out = json!({
+    let (m, _) = fly(&setup, cost.json);
+    let mut tours = Vec::new();
+    for (&start, &start_index) in starts.iter().zip(&indices) {
+        let path = plan_tour(
+            &setup.graph,
+            &m,
+            start_index,
+            method,
+            criterion,
+            setup.resolved.start_time_s,
+        )
+        .map_err(|e| anyhow!("{e}"))?;
+        let c = confirmed(
+            &setup,
+            &format!("coverage tour from node {start}"),
+            start_index,
+            &path.legs,
+            path.estimate,
+        )?;
+        for p in &out.out {
+            write_plan(&c.plan, p)?;
+        }
+        tours.push((start, path, c));
+    }
+    let tour_json = |(_, path, c): &(usize, PlannedPath, ConfirmedPlan)| {
+        json!({
             "order": ids(&setup, &path.order),
             "method": method,
             "objective": criterion,
@@ -139,24 +146,45 @@ pub(super) fn tour(
             "lower_bound": path.lower_bound,
             "gap": path.gap,
             "estimate": path.estimate,
-            "flown": flown_json(&c),
+            "flown": flown_json(c),
             "excluded_nodes": setup.graph.excluded,
-        });
+        })
+    };
+    if cost.json {
+        // One start: the tour itself; several: the tours side by side.
+        let out = match tours.as_slice() {
+            [one] => tour_json(one),
+            many => json!({ "tours": many.iter().map(tour_json).collect::<Vec<_>>() }),
+        };
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!(
-        "  tour from node {start} ({} nodes, {method:?}, minimising {objective})",
-        path.order.len()
-    );
-    println!("  order          {:?}", ids(&setup, &path.order));
-    println!(
-        "  cost           {:.1} (lower bound {:.1}, gap {:.1} %)",
-        path.cost,
-        path.lower_bound,
-        100.0 * path.gap
-    );
-    print_flown("tour", &c);
+    for (start, path, c) in &tours {
+        println!(
+            "  tour from node {start} ({} nodes, {method:?}, minimising {objective})",
+            path.order.len()
+        );
+        println!("  order          {:?}", ids(&setup, &path.order));
+        println!(
+            "  cost           {:.1} (lower bound {:.1}, gap {:.1} %)",
+            path.cost,
+            path.lower_bound,
+            100.0 * path.gap
+        );
+        print_flown("tour", c);
+    }
+    if tours.len() > 1 {
+        println!(
+            "\n  {:<8} {:>8} {:>10} {:>12}",
+            "start", "days", "km", "energy left"
+        );
+        for (start, _, c) in &tours {
+            println!(
+                "  node {start:<3} {:>8.2} {:>10.2} {:>11.2}%",
+                c.flown.duration_days, c.flown.distance_over_ground_km, c.flown.energy_left_percent
+            );
+        }
+    }
     Ok(())
 }
 
