@@ -164,6 +164,9 @@ pub(super) struct PlanOut {
     out: Vec<PathBuf>,
 }
 
+/// Legs one command may fly (about 100 bytes each in memory).
+const MAX_LEGS: usize = 50_000_000;
+
 /// Everything a planning subcommand flies with.
 pub(super) struct Setup {
     pub(super) template: MissionPlan,

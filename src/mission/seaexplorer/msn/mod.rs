@@ -1,4 +1,5 @@
-//! SeaExplorer mission files (`.msn`), read into a [`MissionPlan`].
+//! SeaExplorer mission files (`.msn`), read into a [`MissionPlan`], and plans written as one
+//! ([`write_msn`], so a planned path goes to the glider's management system).
 //!
 //! A `.msn` is the file a pilot loads on a SeaExplorer. Reading it lets glidepath simulate the
 //! mission the glider will actually fly, instead of a plan retyped from it. The format:
@@ -36,7 +37,8 @@
 //! wrong; no input makes the reader panic (a property test feeds it random and mutated files).
 //!
 //! The parts: `lines` reads each line of the file (settings, profiles, path entries), `options`
-//! holds what the caller fills in and checks it, and `build` puts both together into the plan.
+//! holds what the caller fills in and checks it, `build` puts both together into the plan, and
+//! `write` is the way back.
 
 mod build;
 mod lines;
