@@ -344,6 +344,21 @@ fn bad_planning_input_gets_a_clear_error() {
             ],
             "one per glider",
         ),
+        (
+            vec![
+                "plan",
+                "matrix",
+                "--grid",
+                "43.0,7.5,43.4,8.3,300,300",
+                "--neighbours",
+                "8",
+                "--departures",
+                "2000",
+                "--currents",
+                "ligurian-analytic",
+            ],
+            "more than 50000000",
+        ),
     ];
     for (args, says) in cases {
         let (ok, _, err) = glidepath(&args);

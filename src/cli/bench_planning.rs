@@ -6,9 +6,7 @@ use anyhow::{Result, anyhow};
 use glidepath::env::Environment;
 use glidepath::mission::{MissionPlan, PlanFormat, scenarios};
 use glidepath::planning::cost::{Criterion, SimulatedCost};
-use glidepath::planning::demo::{
-    DEMO_GRID, DEMO_VALIDATION_DISTANCE_M, demo_matrix, demo_template, depth_need,
-};
+use glidepath::planning::demo::{demo_matrix, demo_matrix_slots};
 use glidepath::planning::graph::{DepthNeed, Graph, GridSpec, Neighbourhood};
 use glidepath::planning::matrix::CostMatrix;
 use glidepath::planning::nogo::NoGoZones;
@@ -72,33 +70,6 @@ fn wanted(name: &str, filter: Option<&str>) -> bool {
     filter.is_none_or(|f| name.contains(f))
 }
 
-/// The demo's grid flown from 24 hourly departures (for the time-dependent tour).
-fn demo_hourly(vehicle: &SeaExplorer) -> Result<(Graph, CostMatrix)> {
-    let template = demo_template();
-    let sea = scenarios::ligurian_sea_for(&template);
-    let graph = Graph::build(
-        DEMO_GRID.nodes(),
-        Neighbourhood::Four,
-        &sea,
-        depth_need(&template),
-        &NoGoZones::default(),
-    );
-    let resolved = template.validate(vehicle, "demo")?;
-    let cost = SimulatedCost::new(
-        vehicle,
-        Environment::new(&sea, &sea),
-        &resolved,
-        DEMO_VALIDATION_DISTANCE_M,
-    );
-    let departs: Vec<f64> = (0..24)
-        .map(|k| resolved.start_time_s + k as f64 * 3600.0)
-        .collect();
-    Ok((
-        graph.clone(),
-        CostMatrix::fly(&graph, &cost, &departs, &|_| {}),
-    ))
-}
-
 pub fn run(repeats: usize, filter: Option<&str>) -> Result<()> {
     let vehicle = SeaExplorer::default_config();
     if wanted("planning-matrix-30", filter) {
@@ -118,7 +89,7 @@ pub fn run(repeats: usize, filter: Option<&str>) -> Result<()> {
         );
     }
     if wanted("planning-tour-30", filter) {
-        let (graph, m) = demo_hourly(&vehicle)?;
+        let (graph, m) = demo_matrix_slots(&vehicle, 24, 3600.0).map_err(|e| anyhow!("{e}"))?;
         let depart = m.departures_s[0] + 1800.0;
         let mut times = Vec::new();
         let mut last = None;

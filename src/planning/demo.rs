@@ -65,6 +65,15 @@ pub fn depth_need(template: &MissionPlan) -> DepthNeed {
 
 /// The demo's graph and its matrix (one profile, one departure at the template's start).
 pub fn demo_matrix(vehicle: &dyn Vehicle) -> Result<(Graph, CostMatrix), String> {
+    demo_matrix_slots(vehicle, 1, 3600.0)
+}
+
+/// The demo's graph and its matrix flown from `slots` departures `every_s` apart.
+pub fn demo_matrix_slots(
+    vehicle: &dyn Vehicle,
+    slots: usize,
+    every_s: f64,
+) -> Result<(Graph, CostMatrix), String> {
     let template = demo_template();
     let sea = scenarios::ligurian_sea_for(&template);
     let graph = Graph::build(
@@ -83,7 +92,10 @@ pub fn demo_matrix(vehicle: &dyn Vehicle) -> Result<(Graph, CostMatrix), String>
         &resolved,
         DEMO_VALIDATION_DISTANCE_M,
     );
-    let matrix = CostMatrix::fly(&graph, &cost, &[resolved.start_time_s], &|_| {});
+    let departures: Vec<f64> = (0..slots)
+        .map(|k| resolved.start_time_s + k as f64 * every_s)
+        .collect();
+    let matrix = CostMatrix::fly(&graph, &cost, &departures, &|_| {});
     Ok((graph, matrix))
 }
 

@@ -334,6 +334,16 @@ pub(super) fn setup(
         need,
         &nogo,
     );
+    let legs = graph.edges.len() * template.navigation_profiles.len() * departures_s.len();
+    if legs > MAX_LEGS {
+        bail!(
+            "{} legs × {} profile(s) × {} departure(s) is {legs} legs to fly, more than {MAX_LEGS}: \
+             use fewer nodes, neighbours, profiles or departures",
+            graph.edges.len(),
+            template.navigation_profiles.len(),
+            departures_s.len()
+        );
+    }
     Ok(Setup {
         template,
         resolved,
