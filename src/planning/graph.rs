@@ -10,10 +10,10 @@
 use super::nogo::NoGoZones;
 use crate::env::Bathymetry;
 use crate::geo::{GeoPoint, destination, distance_and_bearing, distance_m};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A place a glider may be sent to.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Node {
     /// The caller's id (grid cell number or CSV row), stable when other nodes are left out.
     pub id: usize,
@@ -32,7 +32,7 @@ impl Node {
 }
 
 /// Why a node or a leg is not in the graph.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "reason", rename_all = "kebab-case")]
 pub enum Exclusion {
     /// The seabed is at or above the sea surface.
@@ -68,7 +68,7 @@ impl std::fmt::Display for Exclusion {
 }
 
 /// A node left out of the graph.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ExcludedNode {
     pub node: Node,
     #[serde(flatten)]
@@ -275,7 +275,9 @@ pub struct DepthNeed {
 }
 
 /// Nodes and the legs between them; legs are directed (`edges[e] = (from, to)`, dense indices).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// Read back from JSON it has no legs (they are not written; a [`super::matrix::CostMatrix`]
+/// keeps them) and its nodes no grid cells.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Graph {
     pub nodes: Vec<Node>,
     pub excluded: Vec<ExcludedNode>,

@@ -8,11 +8,11 @@ use super::graph::{Graph, Node};
 use super::route::{Adjacency, TimeDependentCosts, Traversal};
 use super::tour::CostTable;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A leg that could not be flown, and why (node ids, profile name, departure).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LegFailure {
     pub from: usize,
     pub to: usize,
@@ -21,8 +21,9 @@ pub struct LegFailure {
     pub reason: String,
 }
 
-/// The costs of a graph's legs, for each profile and departure slot.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// The costs of a graph's legs, for each profile and departure slot (written and read back
+/// whole as JSON, so that a stored matrix is the one flown).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CostMatrix {
     pub nodes: Vec<Node>,
     /// Directed legs by dense node index, sorted by (from, to).

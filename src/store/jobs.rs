@@ -14,17 +14,25 @@ pub enum JobKind {
     Replan,
     Simulation,
     Fetch,
+    /// Assembling a planning's flown blocks (see [`super::plannings`]).
+    Planning,
 }
 
 impl JobKind {
-    pub const ALL: [JobKind; 3] = [JobKind::Replan, JobKind::Simulation, JobKind::Fetch];
+    pub const ALL: [JobKind; 4] = [
+        JobKind::Replan,
+        JobKind::Simulation,
+        JobKind::Fetch,
+        JobKind::Planning,
+    ];
 
-    /// The word stored and shown (`replan`, `simulation`, `fetch`).
+    /// The word stored and shown (`replan`, `simulation`, `fetch`, `planning`).
     pub fn as_str(self) -> &'static str {
         match self {
             Self::Replan => "replan",
             Self::Simulation => "simulation",
             Self::Fetch => "fetch",
+            Self::Planning => "planning",
         }
     }
 

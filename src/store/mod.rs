@@ -15,6 +15,7 @@ pub mod forecasts;
 pub mod gliders;
 pub mod jobs;
 pub mod missions;
+pub mod plannings;
 pub mod surfacings;
 pub mod telemetry;
 pub mod tokens;

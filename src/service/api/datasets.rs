@@ -95,7 +95,7 @@ impl DatasetView {
 #[derive(Debug, Serialize, Deserialize, ToSchema)]
 pub struct JobView {
     pub id: String,
-    /// `replan`, `simulation` or `fetch`.
+    /// `replan`, `simulation`, `fetch` or `planning`.
     pub kind: String,
     /// `queued`, `running`, `done`, `failed` or `cancelled`.
     pub state: String,

@@ -80,37 +80,8 @@ impl AppState {
             else {
                 return Ok(None);
             };
-            if let Some(loaded) = self.engine.cached(&row.id) {
-                return Ok(Some((row, loaded)));
-            }
-            let path = PathBuf::from(row.local_path.clone().unwrap_or_else(|| row.source.clone()));
-            let r = row.clone();
-            let loaded = tokio::task::spawn_blocking(move || -> Result<Loaded, String> {
-                match r.kind {
-                    DatasetKind::Currents => load_currents(
-                        &[path],
-                        r.east_var.as_deref(),
-                        r.north_var.as_deref(),
-                        Window {
-                            region: None,
-                            time: None,
-                        },
-                    )
-                    .map(|(f, _)| Loaded::Currents(f))
-                    .map_err(|e| e.to_string()),
-                    DatasetKind::Bathymetry => load_bathymetry(&path, r.variable.as_deref(), None)
-                        .map(|(b, _)| Loaded::Bathymetry(b))
-                        .map_err(|e| e.to_string()),
-                }
-            })
-            .await
-            .map_err(|e| EngineError::Internal(e.to_string()))?;
-            match loaded {
-                Ok(loaded) => {
-                    let loaded = Arc::new(loaded);
-                    self.engine.keep(&row.id, loaded.clone());
-                    return Ok(Some((row, loaded)));
-                }
+            match self.load_dataset(&row).await? {
+                Ok(loaded) => return Ok(Some((row, loaded))),
                 Err(e) => {
                     tracing::error!(dataset = %row.id, name = %row.name, error = %e, "dataset cannot be loaded: marked failed");
                     self.store
@@ -120,5 +91,51 @@ impl AppState {
             }
         }
         Ok(None)
+    }
+
+    /// A registered dataset by id, loaded (a planning flies through the datasets it was given
+    /// when it was created, whichever is newest since). `Err` inside when it cannot be loaded.
+    pub(super) async fn dataset_by_id(
+        &self,
+        id: &str,
+    ) -> EngineResult<Result<(DatasetRow, Arc<Loaded>), String>> {
+        let Some(row) = self.store.dataset(id).await? else {
+            return Ok(Err(format!("there is no dataset {id}")));
+        };
+        Ok(self.load_dataset(&row).await?.map(|l| (row, l)))
+    }
+
+    /// A dataset's data, from this server's cache or read from its file (and kept).
+    async fn load_dataset(&self, row: &DatasetRow) -> EngineResult<Result<Arc<Loaded>, String>> {
+        if let Some(loaded) = self.engine.cached(&row.id) {
+            return Ok(Ok(loaded));
+        }
+        let path = PathBuf::from(row.local_path.clone().unwrap_or_else(|| row.source.clone()));
+        let r = row.clone();
+        let loaded = tokio::task::spawn_blocking(move || -> Result<Loaded, String> {
+            match r.kind {
+                DatasetKind::Currents => load_currents(
+                    &[path],
+                    r.east_var.as_deref(),
+                    r.north_var.as_deref(),
+                    Window {
+                        region: None,
+                        time: None,
+                    },
+                )
+                .map(|(f, _)| Loaded::Currents(f))
+                .map_err(|e| e.to_string()),
+                DatasetKind::Bathymetry => load_bathymetry(&path, r.variable.as_deref(), None)
+                    .map(|(b, _)| Loaded::Bathymetry(b))
+                    .map_err(|e| e.to_string()),
+            }
+        })
+        .await
+        .map_err(|e| EngineError::Internal(e.to_string()))?;
+        Ok(loaded.map(|loaded| {
+            let loaded = Arc::new(loaded);
+            self.engine.keep(&row.id, loaded.clone());
+            loaded
+        }))
     }
 }

@@ -12,6 +12,7 @@
 mod datasets;
 mod error;
 mod forecasts;
+pub mod plannings;
 pub mod reports;
 
 pub use error::{EngineError, EngineResult};
@@ -42,6 +43,8 @@ pub struct Engine {
     /// One lock per mission, so that this server works on one surfacing of a mission at a time
     /// (the database's revision check keeps servers from overwriting each other).
     locks: Mutex<HashMap<String, Arc<tokio::sync::Mutex<()>>>>,
+    /// Plannings rebuilt from their requests (graph, vehicle, water), by id; a few are kept.
+    plannings: Mutex<HashMap<String, Arc<plannings::PlanningSetup>>>,
 }
 
 impl Engine {
@@ -63,6 +66,7 @@ impl Engine {
             slots: Arc::new(Semaphore::new(n)),
             background_slots: Arc::new(Semaphore::new(n.saturating_sub(1).max(1))),
             locks: Mutex::new(HashMap::new()),
+            plannings: Mutex::new(HashMap::new()),
         }
     }
 
@@ -133,6 +137,25 @@ impl Engine {
             .unwrap_or_else(|e| e.into_inner())
             .get(id)
             .cloned()
+    }
+
+    fn cached_planning(&self, id: &str) -> Option<Arc<plannings::PlanningSetup>> {
+        self.plannings
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(id)
+            .cloned()
+    }
+
+    /// Keeps a planning's setup; the oldest kept are dropped past a few (a setup holds its
+    /// graph, and plannings are flown one or two at a time).
+    fn keep_planning(&self, id: &str, setup: Arc<plannings::PlanningSetup>) {
+        const KEPT: usize = 8;
+        let mut kept = self.plannings.lock().unwrap_or_else(|e| e.into_inner());
+        if kept.len() >= KEPT {
+            kept.clear();
+        }
+        kept.insert(id.to_string(), setup);
     }
 
     fn keep(&self, id: &str, loaded: Arc<Loaded>) {

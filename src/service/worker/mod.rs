@@ -1,6 +1,9 @@
 //! Background work shared by every server on the database: queued jobs (replanning after a
-//! new dataset or an amendment, ad hoc simulations, dataset downloads) and the periodic replan.
-//! Each job is claimed by exactly one server (see [`crate::store::jobs`]).
+//! new dataset or an amendment, ad hoc simulations, dataset downloads, assembling plannings),
+//! the periodic replan, and the blocks of planning jobs ([`plannings`]). Each job and block is
+//! claimed by exactly one server (see [`crate::store::jobs`], [`crate::store::plannings`]).
+
+mod plannings;
 
 use super::AppState;
 use super::api::datasets::{queue_replans, read_coverage};
@@ -10,12 +13,21 @@ use crate::store::jobs::{JobKind, JobRow};
 use std::time::Duration;
 use tokio::sync::watch;
 
-/// Runs until `stop` turns true; a job being run is finished first.
+/// Runs until `stop` turns true; a job or block being run is finished first. Jobs and planning
+/// blocks are taken by two loops side by side, so that a long block does not hold up a replan.
 pub async fn run(state: AppState, stop: &mut watch::Receiver<bool>) {
     if !state.config.run_jobs {
         let _ = stop.wait_for(|s| *s).await;
         return;
     }
+    let mut blocks_stop = stop.clone();
+    tokio::join!(
+        run_jobs(state.clone(), stop),
+        plannings::run_blocks(state, &mut blocks_stop)
+    );
+}
+
+async fn run_jobs(state: AppState, stop: &mut watch::Receiver<bool>) {
     let poll = Duration::from_secs_f64(state.config.job_poll_interval_s);
     let mut ticks: u64 = 0;
     loop {
@@ -90,6 +102,7 @@ async fn run_job(state: &AppState, job: JobRow) {
         Some(JobKind::Replan) => replan(state, &job).await,
         Some(JobKind::Simulation) => simulate(state, &job).await,
         Some(JobKind::Fetch) => fetch(state, &job).await,
+        Some(JobKind::Planning) => plannings::assemble(state, &job).await,
         None => Err(format!("unknown job kind `{}`", job.kind)),
     };
     let now = super::now_rfc3339();
