@@ -434,6 +434,7 @@ paths:
           - replan
           - simulation
           - fetch
+          - planning
       responses:
         '200':
           description: Background jobs, oldest first
@@ -1077,6 +1078,335 @@ paths:
                 $ref: '#/components/schemas/Problem'
       security:
       - bearer: []
+  /v1/plannings:
+    get:
+      tags:
+      - plannings
+      operationId: list_plannings
+      responses:
+        '200':
+          description: Every planning, oldest first
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/PlanningView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+    post:
+      tags:
+      - plannings
+      operationId: create_planning
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/NewPlanning'
+        required: true
+      responses:
+        '202':
+          description: 'Queued: its blocks are flown by the servers'' workers'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PlanningView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid request, naming the field (a planning flies at most 1000000 legs)
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/plannings/{id}:
+    get:
+      tags:
+      - plannings
+      operationId: get_planning
+      parameters:
+      - name: id
+        in: path
+        description: Planning id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: State, blocks done, and the result once done
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PlanningView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such planning
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/plannings/{id}/blocks:
+    get:
+      tags:
+      - plannings
+      operationId: list_planning_blocks
+      parameters:
+      - name: id
+        in: path
+        description: Planning id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: 'Its blocks: rows, state, which server flew each and how many times it was claimed'
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/BlockView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such planning
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/plannings/{id}/cancel:
+    post:
+      tags:
+      - plannings
+      operationId: cancel_planning
+      parameters:
+      - name: id
+        in: path
+        description: Planning id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: 'Cancelled: its queued blocks are not flown, nothing is assembled'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PlanningView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such planning
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Already done, failed or cancelled
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/plannings/{id}/matrix:
+    get:
+      tags:
+      - plannings
+      operationId: get_planning_matrix
+      parameters:
+      - name: id
+        in: path
+        description: Planning id
+        required: true
+        schema:
+          type: string
+      - name: format
+        in: query
+        description: |-
+          `json` (default: nodes, legs with their four costs per profile and departure, what was
+          left out), `csv` (one square matrix: `criterion`, `profile`, `slot`) or `geojson`.
+        required: false
+        schema:
+          type: string
+      - name: criterion
+        in: query
+        description: 'CSV: `time` (default), `energy`, `distance-water` or `distance-ground`.'
+        required: false
+        schema:
+          type: string
+      - name: profile
+        in: query
+        description: 'CSV: the navigation profile''s name (default: the first).'
+        required: false
+        schema:
+          type: string
+      - name: slot
+        in: query
+        description: 'CSV: the departure slot, from 0 (default 0).'
+        required: false
+        schema:
+          type: integer
+          minimum: 0
+      responses:
+        '200':
+          description: The matrix
+          content:
+            application/json:
+              schema: {}
+            text/csv:
+              schema:
+                type: string
+            application/geo+json:
+              schema: {}
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such planning
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Not done yet
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Unknown format, criterion, profile or slot
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/plannings/{id}/mission:
+    post:
+      tags:
+      - plannings
+      operationId: create_planning_mission
+      parameters:
+      - name: id
+        in: path
+        description: Planning id
+        required: true
+        schema:
+          type: string
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/PlanningMission'
+        required: true
+      responses:
+        '201':
+          description: A mission flying the planned path (status `planned`), as POST /v1/missions makes it
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MissionView'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such planning
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: A matrix planning (no path), or not done
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Unknown glider, or the plan does not fit it
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
   /v1/simulations:
     get:
       tags:
@@ -1444,6 +1774,45 @@ components:
           type: string
           description: Glider id or name.
       additionalProperties: false
+    BlockView:
+      type: object
+      required:
+      - block
+      - row_start
+      - row_end
+      - state
+      - attempts
+      properties:
+        attempts:
+          type: integer
+          format: int64
+          description: 'Times it was claimed (more than one: a server stopped while flying it).'
+        block:
+          type: integer
+          format: int64
+        claimed_at:
+          type:
+          - string
+          - 'null'
+        claimed_by:
+          type:
+          - string
+          - 'null'
+          description: The server that flies (or flew) it.
+        finished_at:
+          type:
+          - string
+          - 'null'
+        row_end:
+          type: integer
+          format: int64
+        row_start:
+          type: integer
+          format: int64
+          description: Dense node indices `[row_start, row_end)` whose outgoing legs the block flies.
+        state:
+          type: string
+          description: '`queued`, `running` or `done`.'
     BuoyancyFit:
       type: object
       description: The terms the forecast flies with, with their spread and support.
@@ -1955,7 +2324,7 @@ components:
           type: string
         kind:
           type: string
-          description: '`replan`, `simulation` or `fetch`.'
+          description: '`replan`, `simulation`, `fetch` or `planning`.'
         payload:
           type: object
         result:
@@ -2288,6 +2657,143 @@ components:
           - 'null'
           description: Or the plan as TOML text, exactly as in a plan file.
       additionalProperties: false
+    NewPlanning:
+      type: object
+      required:
+      - kind
+      - neighbours
+      - no_go
+      - plan
+      properties:
+        all_profiles:
+          type:
+          - boolean
+          - 'null'
+          description: Fly the legs with every navigation profile of the plan, not only its first.
+        bathymetry_dataset:
+          type:
+          - string
+          - 'null'
+          description: 'With `datasets`: this bathymetry dataset (id).'
+        block_rows:
+          type:
+          - integer
+          - 'null'
+          description: Rows (nodes whose outgoing legs are flown together) per block, 1 to 10000 (default 8).
+          minimum: 0
+        currents_dataset:
+          type:
+          - string
+          - 'null'
+          description: 'With `datasets`: this currents dataset (id) instead of the newest covering the nodes.'
+        depart:
+          type:
+          - string
+          - 'null'
+          description: 'First departure, RFC 3339 (default: the plan''s start time).'
+        departures:
+          type:
+          - integer
+          - 'null'
+          description: Departure slots (default 1).
+          minimum: 0
+        environment:
+          type:
+          - string
+          - 'null'
+          description: |-
+            `datasets` (default: the newest registered currents and bathymetry covering the nodes,
+            else still water and a deep ocean, as forecasts) or `synthetic-ligurian-sea`.
+        every_hours:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Hours between departure slots (default 24).
+        from:
+          type:
+          - integer
+          - 'null'
+          description: 'Route: the departure node id.'
+          minimum: 0
+        glider:
+          type:
+          - string
+          - 'null'
+          description: Fly the legs with this glider's pack, sensors and calibration (id or name).
+        grid:
+          type:
+          - string
+          - 'null'
+          description: |-
+            A grid of nodes, `LAT_MIN,LON_MIN,LAT_MAX,LON_MAX,ROWS,COLS`, numbered row by row from
+            the north-west corner …
+        kind:
+          $ref: '#/components/schemas/PlanningKind'
+          description: '`matrix`, `tour` or `route`.'
+        method:
+          type:
+          - string
+          - 'null'
+          description: 'Tour: `lawnmower`, `exact` (Held–Karp, up to 16 nodes) or `heuristic` (default).'
+        min_depth_m:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Shallowest seabed a node or leg may have, m (default: the profile's top turn-around
+            depth plus its altimeter distance).
+        neighbours:
+          type: string
+          description: '`4`, `8` or `all` (default `4`).'
+        no_go:
+          type: object
+          description: GeoJSON polygons (a FeatureCollection, Feature or geometry) the legs must not enter.
+        nodes:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/NodeSpec'
+          description: … or a list of nodes (ids are their indices).
+        objective:
+          type:
+          - string
+          - 'null'
+          description: |-
+            Tour: `time`, `energy` (default), `distance-water` or `distance-ground`; route: `time`
+            (default) or `energy`.
+        plan:
+          type: object
+          description: |-
+            The template plan as a JSON object in the plan schema (its first navigation profile,
+            first payload profile, pack and settings fly the legs; default: the built-in SEA041-like
+            plan) …
+        plan_toml:
+          type:
+          - string
+          - 'null'
+          description: … or as TOML text.
+        start:
+          type:
+          - integer
+          - 'null'
+          description: 'Tour: the start node id (default 0).'
+          minimum: 0
+        to:
+          type:
+          - integer
+          - 'null'
+          description: 'Route: the arrival node id.'
+          minimum: 0
+        validation_distance_m:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Validation distance of every node, m (default 2500).
+      additionalProperties: false
     NewSimulation:
       type: object
       required:
@@ -2325,6 +2831,23 @@ components:
         role:
           $ref: '#/components/schemas/Role'
       additionalProperties: false
+    NodeSpec:
+      type: object
+      description: A node of a node list.
+      required:
+      - name
+      - lat_deg
+      - lon_deg
+      properties:
+        lat_deg:
+          type: number
+          format: double
+        lon_deg:
+          type: number
+          format: double
+        name:
+          type: string
+      additionalProperties: false
     PlanNavigationProfile:
       type: object
       description: A navigation profile in the plan schema (`navigation_profiles[]`).
@@ -2355,6 +2878,107 @@ components:
     PlanWaypoint:
       type: object
       description: 'A waypoint in the plan schema: `name`, `lat_deg`, `lon_deg`, `validation_distance_m`.'
+    PlanningKind:
+      type: string
+      description: What a planning computes.
+      enum:
+      - matrix
+      - tour
+      - route
+    PlanningLinks:
+      type: object
+      description: Where to find a planning's parts.
+      required:
+      - planning
+      - blocks
+      - matrix
+      - cancel
+      properties:
+        blocks:
+          type: string
+        cancel:
+          type: string
+        matrix:
+          type: string
+        mission:
+          type:
+          - string
+          - 'null'
+          description: 'For a tour or route: turn its plan into a mission.'
+        planning:
+          type: string
+          description: This planning.
+    PlanningMission:
+      type: object
+      properties:
+        glider:
+          type:
+          - string
+          - 'null'
+          description: Glider (id or name) to fly it.
+        name:
+          type:
+          - string
+          - 'null'
+          description: Defaults to the plan's name.
+      additionalProperties: false
+    PlanningView:
+      type: object
+      required:
+      - id
+      - kind
+      - state
+      - nodes
+      - legs_total
+      - blocks_total
+      - blocks_done
+      - result
+      - created_by
+      - created_at
+      - links
+      properties:
+        blocks_done:
+          type: integer
+          format: int64
+        blocks_total:
+          type: integer
+          format: int64
+        created_at:
+          type: string
+        created_by:
+          type: string
+        error:
+          type:
+          - string
+          - 'null'
+        finished_at:
+          type:
+          - string
+          - 'null'
+        id:
+          type: string
+        kind:
+          type: string
+          description: '`matrix`, `tour` or `route`.'
+        legs_total:
+          type: integer
+          format: int64
+          description: 'Legs to fly: legs × profiles × departures.'
+        links:
+          $ref: '#/components/schemas/PlanningLinks'
+        nodes:
+          type: integer
+          format: int64
+          description: Nodes in the graph (those land, shallows and no-go zones left).
+        result:
+          type: object
+          description: |-
+            Once done: `nodes`, `excluded_nodes`, `excluded_legs`, `legs`, `failed_legs`,
+            `profiles`, `departures`, and for a tour or route `path`: `order` (node ids), `cost`,
+            `lower_bound`, `gap`, `estimate`, `flown` (the plan flown end to end), `plan`.
+        state:
+          type: string
+          description: '`queued`, `running`, `done`, `failed` or `cancelled`.'
     PositionBody:
       type: object
       required:
@@ -2791,6 +3415,8 @@ tags:
   description: Registered vehicles
 - name: simulations
   description: Ad hoc runs as background jobs
+- name: plannings
+  description: Cost matrices, coverage tours and routes flown with the simulator, in blocks shared by the servers
 - name: datasets
   description: Current forecasts and bathymetry; background jobs
 - name: tokens

@@ -20,6 +20,7 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
         (name = "missions", description = "Plans and their life cycle"),
         (name = "gliders", description = "Registered vehicles"),
         (name = "simulations", description = "Ad hoc runs as background jobs"),
+        (name = "plannings", description = "Cost matrices, coverage tours and routes flown with the simulator, in blocks shared by the servers"),
         (name = "datasets", description = "Current forecasts and bathymetry; background jobs"),
         (name = "tokens", description = "API tokens (admin)"),
     )

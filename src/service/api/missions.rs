@@ -170,12 +170,23 @@ pub async fn create(
             (read.plan, glider, read.notes)
         }
     };
+    let created =
+        insert_mission(&state, &caller, &plan, glider, body.name.as_deref(), notes).await?;
+    Ok((StatusCode::CREATED, Json(created)))
+}
+
+/// Stores a new mission (status `planned`) flying a checked plan, named `name` or as its plan.
+pub(crate) async fn insert_mission(
+    state: &AppState,
+    caller: &Caller,
+    plan: &MissionPlan,
+    glider: Option<crate::store::gliders::GliderRow>,
+    name: Option<&str>,
+    notes: Vec<String>,
+) -> ApiResult<MissionView> {
     let now = crate::service::now_rfc3339();
-    let name = crate::names::checked_name(
-        body.name.as_deref().unwrap_or(&plan.name),
-        MAX_PLAN_NAME_CHARS,
-    )
-    .map_err(|e| Problem::invalid("name", e.message))?;
+    let name = crate::names::checked_name(name.unwrap_or(&plan.name), MAX_PLAN_NAME_CHARS)
+        .map_err(|e| Problem::invalid("name", e.message))?;
     let row = MissionRow {
         id: new_id(),
         name,
@@ -186,7 +197,7 @@ pub async fn create(
         created_at: now.clone(),
         updated_at: now,
     };
-    let plan_json = to_json(&plan);
+    let plan_json = to_json(plan);
     state
         .store
         .insert_mission(&row, &plan_json, &caller.author())
@@ -202,7 +213,7 @@ pub async fn create(
     };
     let mut created = view(row, &plan_row)?;
     created.notes = notes;
-    Ok((StatusCode::CREATED, Json(created)))
+    Ok(created)
 }
 
 #[utoipa::path(get, path = "/v1/missions", operation_id = "list_missions", tag = "missions", security(("bearer" = [])),

@@ -5,6 +5,8 @@ pub mod datasets;
 pub mod forecasts;
 pub mod gliders;
 pub mod missions;
+pub mod planning_request;
+pub mod plannings;
 pub mod plans;
 pub mod simulations;
 pub mod surfacings;
@@ -51,6 +53,12 @@ pub fn routes(telemetry_max_bytes: usize) -> OpenApiRouter<AppState> {
         .routes(routes!(datasets::register, datasets::list))
         .routes(routes!(datasets::get))
         .routes(routes!(datasets::jobs))
+        .routes(routes!(plannings::create, plannings::list))
+        .routes(routes!(plannings::get))
+        .routes(routes!(plannings::blocks))
+        .routes(routes!(plannings::matrix))
+        .routes(routes!(plannings::mission))
+        .routes(routes!(plannings::cancel))
 }
 
 /// Checks a latitude/longitude pair, naming the field.

@@ -295,6 +295,23 @@ impl AppState {
         })
     }
 
+    /// The newest currents and bathymetry datasets covering a place at a time (ids), as a
+    /// forecast from there would use them.
+    pub async fn newest_datasets(
+        &self,
+        time_s: f64,
+        position: crate::geo::GeoPoint,
+    ) -> EngineResult<(Option<String>, Option<String>)> {
+        use crate::env::DatasetKind;
+        let c = self
+            .dataset(DatasetKind::Currents, time_s, position)
+            .await?;
+        let b = self
+            .dataset(DatasetKind::Bathymetry, time_s, position)
+            .await?;
+        Ok((c.map(|(d, _)| d.id), b.map(|(d, _)| d.id)))
+    }
+
     /// A dataset a planning was given, loaded; an error when it cannot be (it was removed).
     async fn pinned_dataset(&self, id: Option<&str>) -> EngineResult<Option<Arc<Loaded>>> {
         let Some(id) = id else {
