@@ -23,6 +23,7 @@ mod mission_completion;
 mod misuse_and_races;
 mod msn_missions;
 mod openapi_document;
+mod plannings;
 mod real_replay;
 mod resilience;
 mod retransmissions;
