@@ -271,6 +271,43 @@ on_both_databases!(
         assert_eq!(stored["name"], "tour from the south-east");
         assert_eq!(stored["plan"]["waypoints"], path["plan"]["waypoints"]);
         assert!(stored["glider_id"].is_string(), "{stored}");
+
+        // A route across the grid, corner to corner.
+        let r = s
+            .ok_post(
+                ADMIN,
+                "/v1/plannings",
+                &json!({"kind": "route", "grid": SMALL_GRID, "from": 0, "to": 8, "objective": "time"}),
+            )
+            .await;
+        let rid = r["id"].as_str().unwrap().to_string();
+        let done = finished(&s, &rid, Duration::from_secs(300)).await;
+        assert_eq!(done["state"], "done", "{done}");
+        let route = &done["result"]["path"];
+        let order: Vec<u64> = route["order"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap())
+            .collect();
+        assert_eq!(
+            (order.first(), order.last()),
+            (Some(&0), Some(&8)),
+            "{route}"
+        );
+        assert_eq!(route["profiles"].as_array().unwrap().len(), order.len() - 1);
+        assert_eq!(
+            route["flown"]["stop_reason"]["reason"], "plan_complete",
+            "{route}"
+        );
+        let (status, m) = s
+            .post(ADMIN, &format!("/v1/plannings/{rid}/mission"), &json!({}))
+            .await;
+        assert_eq!(status.as_u16(), 201, "{m}");
+        assert_eq!(
+            m["plan"]["waypoints"].as_array().unwrap().len(),
+            order.len()
+        );
         s.stop().await;
     }
 );
