@@ -35,7 +35,8 @@ pub struct ServiceConfig {
     pub job_poll_interval_s: f64,
     /// Replan every active mission this often (0: only when a new dataset arrives), s.
     pub replan_interval_s: f64,
-    /// A running job whose server has not finished it in this long is queued again, s.
+    /// A running job (or planning block) whose server has not finished it in this long is
+    /// queued again, s.
     pub job_timeout_s: f64,
     /// A fix implying a faster ground speed since the previous one is flagged, m/s.
     pub max_ground_speed_mps: f64,
@@ -50,7 +51,8 @@ pub struct ServiceConfig {
     pub forecast_threads: usize,
     /// Steps one forecast or simulation may take; a plan that needs more is refused (422).
     pub max_forecast_steps: u64,
-    /// Run queued jobs and the periodic replan on this server (`false`: an API-only server).
+    /// Run queued jobs, planning blocks and the periodic replan on this server (`false`: an
+    /// API-only server).
     pub run_jobs: bool,
     /// Spread of the consumption factor before any battery reading (the factor starts at 1).
     pub consumption_factor_sigma: f64,
