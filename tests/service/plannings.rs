@@ -304,10 +304,23 @@ on_both_databases!(
             .post(ADMIN, &format!("/v1/plannings/{rid}/mission"), &json!({}))
             .await;
         assert_eq!(status.as_u16(), 201, "{m}");
+        // The answer is the better, as flown, of the route and the great circle: the mission
+        // flies the chosen plan.
+        let chosen = route["chosen"].as_str().unwrap();
+        let expected = if chosen == "route" { order.len() } else { 2 };
         assert_eq!(
-            m["plan"]["waypoints"].as_array().unwrap().len(),
-            order.len()
+            route["plan"]["waypoints"].as_array().unwrap().len(),
+            expected,
+            "{route}"
         );
+        assert_eq!(m["plan"]["waypoints"], route["plan"]["waypoints"]);
+        let (route_days, straight_days) = (
+            route["route_flown"]["duration_days"].as_f64().unwrap(),
+            route["great_circle_flown"]["duration_days"]
+                .as_f64()
+                .unwrap(),
+        );
+        assert_eq!(chosen == "route", route_days <= straight_days, "{route}");
         s.stop().await;
     }
 );

@@ -18,7 +18,7 @@ use crate::planning::cost::{Criterion, SimulatedCost};
 use crate::planning::graph::{Graph, GridSpec, Neighbourhood, Node};
 use crate::planning::matrix::{CostMatrix, FlownLeg, fly_rows};
 use crate::planning::nogo::NoGoZones;
-use crate::planning::planned::{ConfirmedPlan, confirm, path_plan};
+use crate::planning::planned::{ConfirmedPlan, choose_route, confirm, path_plan};
 use crate::planning::planner::{PlannedPath, TourMethod, plan_route, plan_tour};
 use crate::planning::route::Objective;
 use crate::service::AppState;
@@ -168,6 +168,10 @@ pub struct PlanningSetup {
     pub vehicle: Arc<dyn Vehicle>,
     pub resolved: ResolvedPlan,
     water: Water,
+    /// What the water must offer a node or leg, and the zones legs avoid (the great circle of a
+    /// route is checked against both).
+    need: crate::planning::graph::DepthNeed,
+    nogo: NoGoZones,
 }
 
 fn fields(water: &Water) -> (&dyn CurrentField, &dyn Bathymetry) {
@@ -280,9 +284,9 @@ impl AppState {
         }
         let (nodes, neighbours) = (spec.nodes.nodes(), spec.neighbours);
         // The graph samples the seabed along every leg: off the async runtime.
-        let (water, graph) = tokio::task::spawn_blocking(move || {
+        let (water, graph, nogo) = tokio::task::spawn_blocking(move || {
             let graph = Graph::build(nodes, neighbours, fields(&water).1, need, &nogo);
-            (water, graph)
+            (water, graph, nogo)
         })
         .await
         .map_err(|e| EngineError::Internal(format!("building the graph failed: {e}")))?;
@@ -292,6 +296,8 @@ impl AppState {
             vehicle,
             resolved,
             water,
+            need,
+            nogo,
         })
     }
 
@@ -393,6 +399,8 @@ fn planned(
 ) -> Result<serde_json::Value, String> {
     let g = &setup.graph;
     let depart_s = setup.spec.departures_s[0];
+    let mut great_circle = None;
+    let mut extra_route: Option<serde_json::Value> = None;
     let (start, name, planned, extra): (usize, String, PlannedPath, serde_json::Value) = match *path
     {
         PathSpec::Tour {
@@ -423,6 +431,7 @@ fn planned(
                 .map(|l| m.profiles[l.profile].as_str())
                 .collect();
             let extra = json!({"objective": objective, "profiles": profiles});
+            great_circle = Some((b, o == Objective::Energy));
             (
                 a,
                 format!("planned route from node {from} to node {to}"),
@@ -431,21 +440,52 @@ fn planned(
             )
         }
     };
-    let plan = path_plan(
-        &setup.spec.template,
-        &name,
-        setup.spec.template.start_time,
-        &g.nodes,
-        start,
-        &planned.legs,
-        setup.spec.validation_distance_m,
-    );
-    let c: ConfirmedPlan = confirm(
-        plan,
-        planned.estimate,
-        setup.vehicle.as_ref(),
-        setup.environment(),
-    )?;
+    let c: ConfirmedPlan = match great_circle {
+        // A route is flown beside the great circle, and the better as flown is the answer.
+        Some((to, by_energy)) => {
+            let (_, bathymetry) = fields(&setup.water);
+            let blocked = g
+                .leg_blocked(start, to, bathymetry, setup.need, &setup.nogo)
+                .map(|why| why.to_string());
+            let choice = choose_route(
+                &setup.spec.template,
+                &g.nodes,
+                start,
+                to,
+                &planned.legs,
+                planned.estimate,
+                setup.spec.validation_distance_m,
+                by_energy,
+                blocked,
+                setup.vehicle.as_ref(),
+                setup.environment(),
+            )?;
+            extra_route = Some(json!({
+                "chosen": if choice.route_wins { "route" } else { "great-circle" },
+                "route_flown": choice.route.flown,
+                "great_circle_flown": choice.great_circle.flown,
+                "great_circle_blocked": choice.great_circle_blocked,
+            }));
+            choice.chosen().clone()
+        }
+        None => {
+            let plan = path_plan(
+                &setup.spec.template,
+                &name,
+                setup.spec.template.start_time,
+                &g.nodes,
+                start,
+                &planned.legs,
+                setup.spec.validation_distance_m,
+            );
+            confirm(
+                plan,
+                planned.estimate,
+                setup.vehicle.as_ref(),
+                setup.environment(),
+            )?
+        }
+    };
     let mut out = json!({
         "order": planned.order.iter().map(|&i| g.nodes[i].id).collect::<Vec<_>>(),
         "cost": planned.cost,
@@ -457,6 +497,12 @@ fn planned(
         "plan": c.plan,
     });
     if let (Some(o), Some(e)) = (out.as_object_mut(), extra.as_object()) {
+        o.extend(e.clone());
+    }
+    if let (Some(o), Some(Some(e))) = (
+        out.as_object_mut(),
+        extra_route.as_ref().map(|v| v.as_object()),
+    ) {
         o.extend(e.clone());
     }
     Ok(out)
