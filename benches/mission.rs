@@ -64,6 +64,26 @@ fn benches(c: &mut Criterion) {
             },
         );
     }
+    // An ensemble member's field: the grid plus its correlated error (value noise, 16 hashes).
+    let perturbed = glidepath::env::perturbation::PerturbedCurrents::new(
+        &grid,
+        glidepath::env::perturbation::CurrentError {
+            sigma_mps: 0.1,
+            length_m: 20_000.0,
+            time_s: 86_400.0,
+        },
+        1,
+        GeoPoint::new(43.2, 7.6),
+    );
+    group.bench_function("along-a-glider-track/linear-plus-member-error", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &(t, z, p) in &track {
+                acc += perturbed.current_at(t, z, p).east_mps;
+            }
+            black_box(acc)
+        })
+    });
     for (name, field) in [("linear", &grid), ("nearest", &nearest)] {
         group.bench_with_input(
             BenchmarkId::new("random-points-medsea-like-grid", name),

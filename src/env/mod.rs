@@ -11,6 +11,7 @@ pub mod density;
 pub mod fetch;
 pub mod grid;
 pub mod netcdf;
+pub mod perturbation;
 pub mod projection;
 pub mod scenario;
 pub mod spec;
