@@ -8,7 +8,7 @@ use super::cost::{Criterion, SimulatedCost};
 use super::graph::{DepthNeed, Graph, GridSpec, Neighbourhood};
 use super::matrix::CostMatrix;
 use super::nogo::NoGoZones;
-use super::planned::{ConfirmedPlan, confirm, path_plan};
+use super::planned::{ConfirmedPlan, fly_path};
 use super::planner::{PlannedPath, TourMethod, plan_tour};
 use crate::env::Environment;
 use crate::mission::{MissionPlan, scenarios};
@@ -54,15 +54,6 @@ pub fn demo_template() -> MissionPlan {
     scenarios::sea041()
 }
 
-/// The depth a node needs for the demo's profile.
-pub fn depth_need(template: &MissionPlan) -> DepthNeed {
-    let p = &template.navigation_profiles[0];
-    DepthNeed {
-        min_depth_m: p.z_top_m.unwrap_or(10.0) + p.altimeter_safety_m,
-        leg_sample_m: 500.0,
-    }
-}
-
 /// The demo's graph and its matrix (one profile, one departure at the template's start).
 pub fn demo_matrix(vehicle: &dyn Vehicle) -> Result<(Graph, CostMatrix), String> {
     demo_matrix_slots(vehicle, 1, 3600.0)
@@ -80,7 +71,7 @@ pub fn demo_matrix_slots(
         DEMO_GRID.nodes(),
         Neighbourhood::Four,
         &sea,
-        depth_need(&template),
+        DepthNeed::of_template(&template),
         &NoGoZones::default(),
     );
     let resolved = template
@@ -116,16 +107,17 @@ pub fn planning_demo(vehicle: &dyn Vehicle) -> Result<PlanningDemo, String> {
             Criterion::Energy,
             depart_s,
         )?;
-        let plan = path_plan(
+        let confirmed = fly_path(
             &template,
             &format!("coverage tour from node {start_id}"),
-            template.start_time,
             &graph.nodes,
             start,
             &path.legs,
+            path.estimate,
             DEMO_VALIDATION_DISTANCE_M,
-        );
-        let confirmed = confirm(plan, path.estimate, vehicle, Environment::new(&sea, &sea))?;
+            vehicle,
+            Environment::new(&sea, &sea),
+        )?;
         tours.push(DemoTour {
             start: start_id,
             order: path.order.iter().map(|&i| graph.nodes[i].id).collect(),

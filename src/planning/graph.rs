@@ -274,6 +274,17 @@ pub struct DepthNeed {
     pub leg_sample_m: f64,
 }
 
+impl DepthNeed {
+    /// What the first navigation profile of a template plan needs, legs sampled every 500 m.
+    pub fn of_template(template: &crate::mission::MissionPlan) -> DepthNeed {
+        let p = &template.navigation_profiles[0];
+        DepthNeed {
+            min_depth_m: p.z_top_m.unwrap_or(10.0) + p.altimeter_safety_m,
+            leg_sample_m: 500.0,
+        }
+    }
+}
+
 /// Nodes and the legs between them; legs are directed (`edges[e] = (from, to)`, dense indices).
 /// Read back from JSON it has no legs (they are not written; a [`super::matrix::CostMatrix`]
 /// keeps them) and its nodes no grid cells.

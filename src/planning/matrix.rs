@@ -5,7 +5,7 @@
 
 use super::cost::{Criterion, EdgeCost, TravelCost};
 use super::graph::{Graph, Node};
-use super::route::{Adjacency, TimeDependentCosts, Traversal};
+use super::route::{Adjacency, TimeDependentCosts, TotalF64, Traversal, entry};
 use super::tour::CostTable;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -189,17 +189,23 @@ impl CostMatrix {
             .min_by(|x, y| criterion.of(&x.1).total_cmp(&criterion.of(&y.1)))
     }
 
+    /// Each leg's cost by `criterion` from slot `slot` with its cheapest profile (INFINITY where
+    /// no profile flies it): the static weights of the closure and its chains.
+    fn leg_weights(&self, criterion: Criterion, slot: usize) -> Vec<f64> {
+        (0..self.edges.len())
+            .map(|e| {
+                self.best_profile(e, slot, criterion)
+                    .map_or(f64::INFINITY, |(_, c)| criterion.of(&c))
+            })
+            .collect()
+    }
+
     /// The cheapest chains of legs between every pair of nodes from slot `slot` by `criterion`
     /// (each leg with its cheapest profile): the static table tours are searched on. Chains, not
     /// just legs, so a 4-neighbour grid still has a cost between any two nodes.
     pub fn closure(&self, criterion: Criterion, slot: usize) -> CostTable {
         let n = self.nodes.len();
-        let weights: Vec<f64> = (0..self.edges.len())
-            .map(|e| {
-                self.best_profile(e, slot, criterion)
-                    .map_or(f64::INFINITY, |(_, c)| criterion.of(&c))
-            })
-            .collect();
+        let weights = self.leg_weights(criterion, slot);
         let adj = self.adjacency();
         let rows: Vec<Vec<f64>> = (0..n)
             .into_par_iter()
@@ -216,12 +222,7 @@ impl CostMatrix {
         criterion: Criterion,
         slot: usize,
     ) -> Option<Vec<(usize, usize)>> {
-        let weights: Vec<f64> = (0..self.edges.len())
-            .map(|e| {
-                self.best_profile(e, slot, criterion)
-                    .map_or(f64::INFINITY, |(_, c)| criterion.of(&c))
-            })
-            .collect();
+        let weights = self.leg_weights(criterion, slot);
         let (dist, via) = shortest_from(&self.adjacency(), &weights, a);
         if !dist[b].is_finite() {
             return None;
@@ -252,43 +253,27 @@ fn shortest_from(
     weights: &[f64],
     source: usize,
 ) -> (Vec<f64>, Vec<Option<usize>>) {
-    use std::cmp::Reverse;
-    use std::collections::BinaryHeap;
     let n = adj.nodes();
     let mut dist = vec![f64::INFINITY; n];
     let mut via = vec![None; n];
-    let mut heap = BinaryHeap::new();
+    let mut heap = std::collections::BinaryHeap::new();
     dist[source] = 0.0;
-    heap.push(Reverse((OrderedF64(0.0), source)));
-    while let Some(Reverse((OrderedF64(d), u))) = heap.pop() {
-        if d > dist[u] {
-            continue;
+    heap.push(entry(0.0, 0.0, source));
+    while let Some(std::cmp::Reverse((key, _, u))) = heap.pop() {
+        if key != TotalF64::new(dist[u]) {
+            continue; // superseded by a shorter distance
         }
+        let d = dist[u];
         for &(v, e) in adj.out(u) {
             let nd = d + weights[e];
             if nd < dist[v] {
                 dist[v] = nd;
                 via[v] = Some(e);
-                heap.push(Reverse((OrderedF64(nd), v)));
+                heap.push(entry(nd, 0.0, v));
             }
         }
     }
     (dist, via)
-}
-
-/// A finite f64 with a total order, for the heap.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct OrderedF64(f64);
-impl Eq for OrderedF64 {}
-impl PartialOrd for OrderedF64 {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for OrderedF64 {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0)
-    }
 }
 
 /// A leg's cost at any departure time: the travel time and energy interpolated linearly

@@ -108,6 +108,32 @@ pub fn path_plan(
     plan
 }
 
+/// The plan of a path from `start` along `legs`, leaving at the template's start time, flown
+/// end to end ([`path_plan`] then [`confirm`]).
+#[allow(clippy::too_many_arguments)]
+pub fn fly_path(
+    template: &MissionPlan,
+    name: &str,
+    nodes: &[Node],
+    start: usize,
+    legs: &[PlannedLeg],
+    estimate: Estimate,
+    validation_distance_m: f64,
+    vehicle: &dyn Vehicle,
+    env: Environment<'_>,
+) -> Result<ConfirmedPlan, String> {
+    let plan = path_plan(
+        template,
+        name,
+        template.start_time,
+        nodes,
+        start,
+        legs,
+        validation_distance_m,
+    );
+    confirm(plan, estimate, vehicle, env)
+}
+
 /// Flies a planned path end to end and returns its metrics beside the estimate. The limits
 /// are the template's, with room for the whole path: at least twice the estimate.
 pub fn confirm(
@@ -181,16 +207,17 @@ pub fn choose_route(
     env: Environment<'_>,
 ) -> Result<RouteChoice, String> {
     let fly = |name: &str, legs: &[PlannedLeg], estimate: Estimate| {
-        let plan = path_plan(
+        fly_path(
             template,
             name,
-            template.start_time,
             nodes,
             from,
             legs,
+            estimate,
             validation_distance_m,
-        );
-        confirm(plan, estimate, vehicle, env)
+            vehicle,
+            env,
+        )
     };
     let route = fly("planned route", legs, estimate)?;
     let straight = crate::geo::distance_m(nodes[from].position(), nodes[to].position());

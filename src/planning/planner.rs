@@ -4,7 +4,7 @@
 //! graph's cheapest chain) with the planner's [`Estimate`], ready for [`super::planned`] to turn
 //! into a plan and confirm by flying it.
 
-use super::cost::{Criterion, EdgeCost};
+use super::cost::Criterion;
 use super::fleet::{FleetObjective, fleet_tours};
 use super::graph::Graph;
 use super::matrix::CostMatrix;
@@ -116,12 +116,9 @@ fn chain_leg(
         cost += match criterion {
             Criterion::Time => tr.arrival_s - now,
             Criterion::Energy => tr.energy_wh,
-            _ => criterion.of(&m.get(e, p, m.slot_at(now)).unwrap_or(EdgeCost {
-                time_s: 0.0,
-                energy_wh: 0.0,
-                distance_water_m: 0.0,
-                distance_ground_m: 0.0,
-            })),
+            _ => m
+                .get(e, p, m.slot_at(now))
+                .map_or(0.0, |c| criterion.of(&c)),
         };
         now = tr.arrival_s;
     }

@@ -159,10 +159,10 @@ fn usable(
 /// numeric order (negatives flipped whole, positives with the sign bit set). Keys are never NaN
 /// (costs are filtered by [`usable`], bounds are sanitised), where this order would be arbitrary.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-struct TotalF64(u64);
+pub(super) struct TotalF64(u64);
 
 impl TotalF64 {
-    fn new(x: f64) -> Self {
+    pub(super) fn new(x: f64) -> Self {
         let bits = x.to_bits();
         let negative = (bits >> 63) * u64::MAX; // all ones or all zeros
         Self(bits ^ (negative | 1 << 63))
@@ -171,9 +171,9 @@ impl TotalF64 {
 
 /// Min-heap entry: smallest key first, then smallest tie, then smallest id, so that runs are
 /// reproducible on exact ties.
-type Entry = Reverse<(TotalF64, TotalF64, usize)>;
+pub(super) type Entry = Reverse<(TotalF64, TotalF64, usize)>;
 
-fn entry(key: f64, tie: f64, id: usize) -> Entry {
+pub(super) fn entry(key: f64, tie: f64, id: usize) -> Entry {
     Reverse((TotalF64::new(key), TotalF64::new(tie), id))
 }
 

@@ -53,7 +53,7 @@ fn library_matrix(
         grid.parse::<GridSpec>().unwrap().nodes(),
         neighbourhood,
         &DeepOcean,
-        glidepath::planning::demo::depth_need(&template),
+        glidepath::planning::graph::DepthNeed::of_template(&template),
         &NoGoZones::default(),
     );
     let water = still_water();

@@ -320,7 +320,7 @@ pub(super) fn setup(
         max_duration_days: (last - resolved.start_time_s) / 86_400.0 + cost.horizon_days,
     };
     let env = load_environment_over(&cost.env, &window, &template)?;
-    let mut need = glidepath::planning::demo::depth_need(&template);
+    let mut need = DepthNeed::of_template(&template);
     if let Some(m) = graph_opts.min_depth {
         if !(m.is_finite() && m >= 0.0) {
             bail!("--min-depth {m}: give a depth in metres, 0 or more");

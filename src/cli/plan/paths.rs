@@ -7,9 +7,7 @@ use super::*;
 use glidepath::geo::distance_m;
 use glidepath::planning::cost::Criterion;
 use glidepath::planning::fleet::FleetObjective;
-use glidepath::planning::planned::{
-    ConfirmedPlan, Estimate, PlannedLeg, choose_route, confirm, path_plan,
-};
+use glidepath::planning::planned::{ConfirmedPlan, Estimate, PlannedLeg, choose_route, fly_path};
 use glidepath::planning::planner::{PlannedPath, TourMethod, plan_fleet, plan_route, plan_tour};
 use glidepath::planning::route::Objective;
 use serde_json::json;
@@ -47,16 +45,18 @@ fn confirmed(
     legs: &[PlannedLeg],
     estimate: Estimate,
 ) -> Result<ConfirmedPlan> {
-    let plan = path_plan(
+    fly_path(
         &setup.template,
         name,
-        setup.template.start_time,
         &setup.graph.nodes,
         start,
         legs,
+        estimate,
         setup.validation_distance_m,
-    );
-    confirm(plan, estimate, &setup.vehicle, setup.env.environment()).map_err(|m| anyhow!("{m}"))
+        &setup.vehicle,
+        setup.env.environment(),
+    )
+    .map_err(|m| anyhow!("{m}"))
 }
 
 fn flown_json(c: &ConfirmedPlan) -> serde_json::Value {

@@ -18,7 +18,7 @@ use crate::planning::cost::{Criterion, SimulatedCost};
 use crate::planning::graph::{Graph, GridSpec, Neighbourhood, Node};
 use crate::planning::matrix::{CostMatrix, FlownLeg, fly_rows};
 use crate::planning::nogo::NoGoZones;
-use crate::planning::planned::{ConfirmedPlan, choose_route, confirm, path_plan};
+use crate::planning::planned::{ConfirmedPlan, choose_route, fly_path};
 use crate::planning::planner::{PlannedPath, TourMethod, plan_route, plan_tour};
 use crate::planning::route::Objective;
 use crate::service::AppState;
@@ -278,7 +278,7 @@ impl AppState {
                 .map_err(|e| EngineError::Internal(format!("no_go: {e}")))?,
             None => NoGoZones::default(),
         };
-        let mut need = crate::planning::demo::depth_need(&spec.template);
+        let mut need = crate::planning::graph::DepthNeed::of_template(&spec.template);
         if let Some(m) = spec.min_depth_m {
             need.min_depth_m = m;
         }
@@ -468,23 +468,17 @@ fn planned(
             }));
             choice.chosen().clone()
         }
-        None => {
-            let plan = path_plan(
-                &setup.spec.template,
-                &name,
-                setup.spec.template.start_time,
-                &g.nodes,
-                start,
-                &planned.legs,
-                setup.spec.validation_distance_m,
-            );
-            confirm(
-                plan,
-                planned.estimate,
-                setup.vehicle.as_ref(),
-                setup.environment(),
-            )?
-        }
+        None => fly_path(
+            &setup.spec.template,
+            &name,
+            &g.nodes,
+            start,
+            &planned.legs,
+            planned.estimate,
+            setup.spec.validation_distance_m,
+            setup.vehicle.as_ref(),
+            setup.environment(),
+        )?,
     };
     let mut out = json!({
         "order": planned.order.iter().map(|&i| g.nodes[i].id).collect::<Vec<_>>(),

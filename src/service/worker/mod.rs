@@ -35,10 +35,7 @@ async fn run_jobs(state: AppState, stop: &mut watch::Receiver<bool>) {
             break;
         }
         if ticks % 30 == 0 {
-            let cutoff = chrono::Utc::now()
-                - chrono::Duration::milliseconds((state.config.job_timeout_s * 1000.0) as i64);
-            let cutoff = cutoff.to_rfc3339_opts(chrono::SecondsFormat::Micros, true);
-            if let Ok(n) = state.store.requeue_stale_jobs(&cutoff).await {
+            if let Ok(n) = state.store.requeue_stale_jobs(&stale_before(&state)).await {
                 if n > 0 {
                     tracing::warn!(jobs = n, "requeued jobs whose server stopped running them");
                 }
@@ -73,6 +70,14 @@ async fn run_jobs(state: AppState, stop: &mut watch::Receiver<bool>) {
             _ = stop.changed() => {},
         }
     }
+}
+
+/// Work claimed before this time (RFC 3339) is taken as abandoned by a server that died: the
+/// configured job timeout ago.
+fn stale_before(state: &AppState) -> String {
+    let cutoff = chrono::Utc::now()
+        - chrono::Duration::milliseconds((state.config.job_timeout_s * 1000.0) as i64);
+    cutoff.to_rfc3339_opts(chrono::SecondsFormat::Micros, true)
 }
 
 async fn periodic_replan(state: &AppState) {

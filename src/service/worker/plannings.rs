@@ -44,10 +44,11 @@ pub(super) async fn run_blocks(state: AppState, stop: &mut watch::Receiver<bool>
 
 /// Puts stale blocks back in the queue and queues the assembly of plannings left without one.
 async fn sweep(state: &AppState) {
-    let cutoff = chrono::Utc::now()
-        - chrono::Duration::milliseconds((state.config.job_timeout_s * 1000.0) as i64);
-    let cutoff = cutoff.to_rfc3339_opts(chrono::SecondsFormat::Micros, true);
-    match state.store.requeue_stale_blocks(&cutoff).await {
+    match state
+        .store
+        .requeue_stale_blocks(&super::stale_before(state))
+        .await
+    {
         Ok(n) if n > 0 => {
             tracing::warn!(
                 blocks = n,
