@@ -3,9 +3,9 @@
 use anyhow::Result;
 use glidepath::dive::{NoSteps, StepRecord, TimeStep};
 use glidepath::env::grid::Interpolation;
-use glidepath::env::{Environment, analytic::DeepOcean};
+use glidepath::env::{CurrentField, Environment, analytic::DeepOcean};
 use glidepath::mission::scenarios;
-use glidepath::mission::{MissionState, run_fleet, run_mission};
+use glidepath::mission::{MissionState, run_fleet, run_fleet_from_templates, run_mission};
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 use serde_json::json;
 use std::time::Instant;
@@ -165,6 +165,13 @@ pub fn run(repeats: usize, filter: Option<&str>) -> Result<()> {
             logged: false,
             fleet: 32,
         },
+        Scenario {
+            name: "fleet-1000-sea041",
+            step: adaptive,
+            env: Environment::new(&grid, &sea),
+            logged: false,
+            fleet: 1000,
+        },
     ];
     for s in scenarios
         .iter()
@@ -188,7 +195,13 @@ pub fn run(repeats: usize, filter: Option<&str>) -> Result<()> {
                         r
                     })
                     .collect();
-                let mut results = run_fleet(&plans, &vehicle, s.env);
+                // The large fleet flies its cycles from templates (within 1 % of the full
+                // loop: tests/fast_cycles.rs); the small one every step.
+                let mut results = if s.fleet >= 1000 {
+                    run_fleet_from_templates(&plans, &vehicle, s.env)
+                } else {
+                    run_fleet(&plans, &vehicle, s.env)
+                };
                 results.swap_remove(0)
             } else if s.logged {
                 let mut steps: Vec<StepRecord> = Vec::new();
@@ -234,5 +247,71 @@ pub fn run(repeats: usize, filter: Option<&str>) -> Result<()> {
             })
         );
     }
+    ensemble_scenario(repeats, filter)?;
     super::bench_planning::run(repeats, filter)
+}
+
+/// `ensemble-1000x30d`: the ensemble forecast of a 30-day remainder (the SEA041-like legs
+/// flown again and again on a primary pack) on the MEDSEA-like grid, 1000 members from the
+/// launch, every draw on (currents, consumption, trim, surface time, GPS).
+fn ensemble_scenario(repeats: usize, filter: Option<&str>) -> Result<()> {
+    use glidepath::supervision::ensemble::{EnsembleConfig, EnsembleInputs, ensemble_forecast};
+    use glidepath::supervision::{Fix, ForecastInputs, ModelState};
+    let name = "ensemble-1000x30d";
+    if filter.is_some_and(|f| !name.contains(f)) {
+        return Ok(());
+    }
+    let vehicle = SeaExplorer::default_config();
+    let mut plan = scenarios::sea041_repeated(3);
+    plan.limits.max_duration_days = 30.0;
+    let sea = scenarios::ligurian_sea_for(&plan);
+    let grid = sea.gridded_currents(32)?;
+    let resolved = plan.validate(&vehicle, "sea041 x3, 30 days")?;
+    let mut model = ModelState::default();
+    model.assimilate(&resolved, &Fix::launch(&resolved));
+    let inputs = EnsembleInputs {
+        forecast: ForecastInputs {
+            plan: &resolved,
+            vehicle: &vehicle,
+            currents: &grid,
+            bathymetry: &sea,
+        },
+        other_currents: &[],
+        density: None,
+    };
+    let config = EnsembleConfig {
+        members: 1000,
+        current_sigma_mps: Some(0.05),
+        ..EnsembleConfig::default()
+    };
+    let guidance = glidepath::mission::guidance::BearingWithCompensation;
+    let mut times = Vec::with_capacity(repeats);
+    let mut last = None;
+    for _ in 0..repeats {
+        let started = Instant::now();
+        let e = ensemble_forecast(&inputs, &model, &config, &guidance)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        times.push(started.elapsed().as_secs_f64() * 1e3);
+        last = Some(e);
+    }
+    let e = last.expect("at least one repeat");
+    let wall_ms = glidepath::stats::median(&mut times);
+    println!(
+        "{}",
+        json!({
+            "scenario": name,
+            "wall_ms": wall_ms,
+            "repeats": repeats,
+            "members": e.members,
+            "threads": rayon::current_num_threads(),
+            "template_cycles": e.template_cycles,
+            "full_cycles": e.full_cycles,
+            "end_days_p50": (e.end.time_s.p50 - resolved.start_time_s) / 86_400.0,
+            "energy_left_percent": e.end.energy_left_percent,
+            "probability_complete": e.end.probability_complete,
+            "cycles_per_s": (e.template_cycles + e.full_cycles) as f64 / (wall_ms / 1e3),
+            "currents": grid.describe(),
+        })
+    );
+    Ok(())
 }

@@ -9,6 +9,7 @@ mod calibrate;
 mod client;
 mod compare;
 mod data;
+mod ensemble;
 mod environment;
 mod fetch;
 mod flight;
@@ -305,6 +306,8 @@ struct RunOptions {
     /// Stop after this many dives of this run, to `--resume` it later.
     #[arg(long, value_name = "N")]
     pause_after_dives: Option<u32>,
+    #[command(flatten)]
+    ensemble: ensemble::EnsembleOptions,
 }
 
 pub fn main() -> ExitCode {

@@ -107,6 +107,40 @@ pub(super) fn simulate(
             println!("\n  note: {note}");
         }
     }
+    if let Some(members) = opts.ensemble.ensemble {
+        if opts.resume.is_some() {
+            bail!("--ensemble flies the plan from its launch: leave out --resume");
+        }
+        let (forecast, ensemble_ms) = super::ensemble::ensemble_from_launch(
+            &resolved,
+            &vehicle,
+            &env,
+            &opts.ensemble,
+            members,
+        )?;
+        let path = opts
+            .out
+            .as_deref()
+            .unwrap_or(Path::new("."))
+            .join("ensemble.json");
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+        }
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, serde_json::to_vec_pretty(&forecast)?)
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        std::fs::rename(&tmp, &path).with_context(|| format!("cannot write {}", path.display()))?;
+        if opts.json {
+            eprintln!("wrote {}", path.display());
+        } else {
+            print!(
+                "{}",
+                super::ensemble::ensemble_table(&forecast, ensemble_ms)
+            );
+            println!("  wrote {}", path.display());
+        }
+    }
     if let Some(dir) = &opts.out {
         write_outputs(dir, &resolved, &result, &steps, compute_ms, &provenance)?;
         if !opts.json {

@@ -21,6 +21,7 @@ mod payload;
 mod plan;
 mod stepping;
 mod steps;
+mod template;
 #[cfg(test)]
 mod test_fixtures;
 mod waypoint;
@@ -30,3 +31,4 @@ pub use energy::EnergyUsed;
 pub use payload::{PayloadBand, PayloadPower};
 pub use plan::{CyclePlan, TimeStep};
 pub use steps::{DiveTimer, GliderState, NoSteps, StepRecord, StepSink};
+pub use template::{CycleTemplate, fly_from_template};

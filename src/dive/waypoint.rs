@@ -51,6 +51,39 @@ impl WaypointWatch {
     }
 }
 
+impl WaypointWatch {
+    /// Takes in a long stretch of track, straight to `position`, as a cycle template flies it:
+    /// reached where the track first enters the validation distance (not at its closest
+    /// point, which may be far on), at the time `time_at` gives for that fraction of the stretch.
+    pub(super) fn stretch(&mut self, position: GeoPoint, time_at: impl Fn(f64) -> f64) {
+        let (an, ae) = self.at_ned_m;
+        let (bn, be) = self.frame.to_ned(position);
+        self.at_ned_m = (bn, be);
+        let (sn, se) = (bn - an, be - ae);
+        let len2 = sn * sn + se * se;
+        let along = an * sn + ae * se;
+        let f = if len2 > 0.0 {
+            (-along / len2).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let d = (an + f * sn).hypot(ae + f * se);
+        self.closest_m = self.closest_m.min(d);
+        if self.reached_s.is_some() || d > self.radius_m {
+            return;
+        }
+        // |a + f·s| = r at the first root of len2·f² + 2(a·s)·f + |a|² − r² = 0.
+        let outside = an * an + ae * ae - self.radius_m * self.radius_m;
+        let entry = if outside <= 0.0 || len2 == 0.0 {
+            0.0
+        } else {
+            let disc = (along * along - len2 * outside).max(0.0);
+            ((-along - disc.sqrt()) / len2).clamp(0.0, f)
+        };
+        self.reached_s = Some(time_at(entry));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -74,6 +107,25 @@ mod tests {
         // Reached once: a later pass does not move the time.
         w.step(at(wp, -100.0, 5.0), 1400.0, 200.0);
         assert_eq!(w.reached_s, Some(reached));
+    }
+
+    #[test]
+    fn a_long_stretch_reaches_where_it_enters_the_distance() {
+        let wp = GeoPoint::new(43.0, 7.0);
+        // From 3000 m south to 1000 m north along the meridian, 0 s to 4000 s: in at 2000 m.
+        let mut w = WaypointWatch::new((wp, 1000.0), at(wp, -3000.0, 0.0));
+        w.stretch(at(wp, 1000.0, 0.0), |f| 4000.0 * f);
+        let reached = w.reached_s.unwrap();
+        assert!((reached - 2000.0).abs() < 1.0, "{reached}");
+        assert!(w.closest_m < 1.0, "{}", w.closest_m);
+        // Starting inside, it is reached at once; a stretch that stays out never is.
+        let mut inside = WaypointWatch::new((wp, 1000.0), at(wp, -500.0, 0.0));
+        inside.stretch(at(wp, 1000.0, 0.0), |f| 10.0 + f);
+        assert_eq!(inside.reached_s, Some(10.0));
+        let mut out = WaypointWatch::new((wp, 1000.0), at(wp, -3000.0, 1500.0));
+        out.stretch(at(wp, 3000.0, 1500.0), |f| f);
+        assert_eq!(out.reached_s, None);
+        assert!((out.closest_m - 1500.0).abs() < 1.0, "{}", out.closest_m);
     }
 
     #[test]

@@ -57,6 +57,53 @@ pub trait CurrentField: Send + Sync {
 
     /// One line saying what this field is, for run summaries.
     fn describe(&self) -> String;
+
+    /// The mean current over a stretch of a dive that spends the fractions `weights.weights`
+    /// of its time at the depths `weights.nodes_m[weights.first..]`, at one time and place:
+    /// what a cycle template ([`crate::dive::CycleTemplate`]) asks instead of one sample a
+    /// step. A gridded field answers from its levels at once; the default asks
+    /// [`CurrentField::current_at`] at every node.
+    fn depth_mean_current(
+        &self,
+        time_s: f64,
+        position: GeoPoint,
+        weights: &DepthWeights<'_>,
+    ) -> Current {
+        depth_mean_by_samples(self, time_s, position, weights)
+    }
+}
+
+/// How a stretch of a dive spreads its time over depth: `weights[i]` of it (the weights sum to
+/// one) at `nodes_m[first + i]`. The nodes are the field's own depth levels when it has them, so
+/// that a depth between two levels, split linearly between them, is the field's own vertical
+/// interpolation.
+#[derive(Debug, Clone, Copy)]
+pub struct DepthWeights<'a> {
+    pub nodes_m: &'a [f64],
+    pub first: usize,
+    pub weights: &'a [f64],
+}
+
+/// [`CurrentField::depth_mean_current`] one sample a node.
+pub fn depth_mean_by_samples<F: CurrentField + ?Sized>(
+    field: &F,
+    time_s: f64,
+    position: GeoPoint,
+    weights: &DepthWeights<'_>,
+) -> Current {
+    let (mut east, mut north) = (0.0, 0.0);
+    for (i, &w) in weights.weights.iter().enumerate() {
+        if w == 0.0 {
+            continue;
+        }
+        let c = field.current_at(time_s, weights.nodes_m[weights.first + i], position);
+        east += w * c.east_mps;
+        north += w * c.north_mps;
+    }
+    Current {
+        east_mps: east,
+        north_mps: north,
+    }
 }
 
 /// A shared field is the field: a loaded file's grid is flown and its fallback samples read after.
@@ -71,6 +118,15 @@ impl<T: CurrentField + ?Sized> CurrentField for std::sync::Arc<T> {
 
     fn describe(&self) -> String {
         (**self).describe()
+    }
+
+    fn depth_mean_current(
+        &self,
+        time_s: f64,
+        position: GeoPoint,
+        weights: &DepthWeights<'_>,
+    ) -> Current {
+        (**self).depth_mean_current(time_s, position, weights)
     }
 }
 
@@ -162,6 +218,19 @@ impl CurrentField for CurrentWithOffset<'_> {
 
     fn depth_levels_m(&self) -> &[f64] {
         self.field.depth_levels_m()
+    }
+
+    fn depth_mean_current(
+        &self,
+        time_s: f64,
+        position: GeoPoint,
+        weights: &DepthWeights<'_>,
+    ) -> Current {
+        let c = self.field.depth_mean_current(time_s, position, weights);
+        Current {
+            east_mps: c.east_mps + self.offset.east_mps,
+            north_mps: c.north_mps + self.offset.north_mps,
+        }
     }
 
     fn describe(&self) -> String {

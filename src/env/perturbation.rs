@@ -186,6 +186,22 @@ impl CurrentField for PerturbedCurrents<'_> {
         self.field.depth_levels_m()
     }
 
+    /// The error is the same at every depth: the field's mean plus the error once.
+    fn depth_mean_current(
+        &self,
+        time_s: f64,
+        position: GeoPoint,
+        weights: &crate::env::DepthWeights<'_>,
+    ) -> Current {
+        let c = self.field.depth_mean_current(time_s, position, weights);
+        let d = self.error_at(time_s, position);
+        let total: f64 = weights.weights.iter().sum();
+        Current {
+            east_mps: c.east_mps + total * d.east_mps,
+            north_mps: c.north_mps + total * d.north_mps,
+        }
+    }
+
     fn describe(&self) -> String {
         format!(
             "{} + correlated error σ {:.3} m/s over {:.0} km and {:.1} h (member {})",

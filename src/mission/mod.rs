@@ -17,6 +17,7 @@
 pub mod amendments;
 mod compensation;
 pub mod guidance;
+pub mod kernel;
 mod outcome;
 pub mod plan;
 mod run;
@@ -27,8 +28,12 @@ mod state;
 pub mod status;
 
 pub use compensation::{compensated_heading_deg, compensation_speed_mps};
+pub use kernel::{CycleKernel, FullCycles, TemplateCycles};
 pub use outcome::{MissionMetrics, MissionResult, StopReason, SurfacingRecord};
 pub use plan::{MissionPlan, PlanError, PlanFormat, ResolvedPlan};
-pub use run::{run_fleet, run_mission, run_mission_cycles, run_mission_guided};
+pub use run::{
+    run_fleet, run_fleet_from_templates, run_mission, run_mission_cycles, run_mission_guided,
+    run_mission_with,
+};
 pub use state::{MAX_DIVES, MissionState, SurfacingReport, WaypointHit};
 pub use status::MissionStatus;

@@ -4,9 +4,10 @@
 //! it; and a fleet of such runs in parallel.
 
 use super::guidance;
+use super::kernel::{CycleKernel, FullCycles};
 use super::outcome::metrics;
 use super::{MissionResult, MissionState, ResolvedPlan, StopReason, SurfacingRecord, WaypointHit};
-use crate::dive::{CycleCommand, CycleOutcome, StepSink, simulate_cycle};
+use crate::dive::{CycleCommand, CycleOutcome, StepSink};
 use crate::env::Environment;
 use crate::geo::{GeoPoint, LocalFrame, distance_and_bearing};
 use crate::vehicle::Vehicle;
@@ -72,10 +73,34 @@ pub fn run_mission_guided(
     plan: &ResolvedPlan,
     vehicle: &dyn Vehicle,
     env: Environment<'_>,
+    state: MissionState,
+    sink: &mut dyn StepSink,
+    max_cycles: Option<u32>,
+    guidance: &dyn guidance::Guidance,
+) -> MissionResult {
+    run_mission_with(
+        plan,
+        vehicle,
+        env,
+        state,
+        sink,
+        max_cycles,
+        guidance,
+        &mut FullCycles,
+    )
+}
+
+/// [`run_mission_guided`] with each cycle flown by `kernel`.
+#[allow(clippy::too_many_arguments)] // each is a distinct input of the mission level
+pub fn run_mission_with(
+    plan: &ResolvedPlan,
+    vehicle: &dyn Vehicle,
+    env: Environment<'_>,
     mut state: MissionState,
     sink: &mut dyn StepSink,
     max_cycles: Option<u32>,
     guidance: &dyn guidance::Guidance,
+    kernel: &mut dyn CycleKernel,
 ) -> MissionResult {
     let mut cycles_left = max_cycles;
     let steps_at_start = state.steps;
@@ -168,12 +193,11 @@ pub fn run_mission_guided(
             position_update: plan.position_update,
             deadline_s: end_limit_s,
         };
-        let outcome: CycleOutcome = simulate_cycle(
+        let outcome: CycleOutcome = kernel.fly_cycle(
+            plan,
+            segment,
             vehicle,
             env,
-            cycle_plan,
-            &plan.payloads[segment.payload],
-            plan.time_step,
             &command,
             &mut state.glider,
             sink,
@@ -242,16 +266,38 @@ pub fn run_fleet(
     vehicle: &dyn Vehicle,
     env: Environment<'_>,
 ) -> Vec<MissionResult> {
+    fleet_with(plans, vehicle, env, || FullCycles)
+}
+
+/// [`run_fleet`] with every glider's cycles flown from templates ([`super::TemplateCycles`]):
+/// within 1 % of the full loop and many times faster, for large fleets and ensembles.
+pub fn run_fleet_from_templates(
+    plans: &[ResolvedPlan],
+    vehicle: &dyn Vehicle,
+    env: Environment<'_>,
+) -> Vec<MissionResult> {
+    fleet_with(plans, vehicle, env, super::TemplateCycles::new)
+}
+
+fn fleet_with<K: CycleKernel>(
+    plans: &[ResolvedPlan],
+    vehicle: &dyn Vehicle,
+    env: Environment<'_>,
+    kernel: impl Fn() -> K + Sync,
+) -> Vec<MissionResult> {
     use rayon::prelude::*;
     plans
         .par_iter()
         .map(|p| {
-            run_mission(
+            run_mission_with(
                 p,
                 vehicle,
                 env,
                 MissionState::at_launch(p),
                 &mut crate::dive::NoSteps,
+                None,
+                &guidance::BearingWithCompensation,
+                &mut kernel(),
             )
         })
         .collect()

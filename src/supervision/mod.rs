@@ -25,6 +25,7 @@
 
 pub mod current;
 pub mod energy;
+pub mod ensemble;
 mod forecast;
 pub mod judge;
 pub mod trim;

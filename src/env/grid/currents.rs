@@ -3,7 +3,7 @@
 //! grids.
 
 use super::{Axis, Bracket, GridError, Interpolation, LonWrap};
-use crate::env::{Current, CurrentField};
+use crate::env::{Current, CurrentField, DepthWeights, depth_mean_by_samples};
 use crate::geo::GeoPoint;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -279,6 +279,80 @@ impl CurrentField for GridCurrentField {
         self.depth_m.values()
     }
 
+    /// On the grid's own levels, with every corner at sea, one bracket in time and place serves
+    /// all the levels; anything else (other nodes, a masked corner, nearest-node sampling) is
+    /// sampled node by node, as a dive step would be.
+    fn depth_mean_current(
+        &self,
+        time_s: f64,
+        position: GeoPoint,
+        weights: &DepthWeights<'_>,
+    ) -> Current {
+        let by_samples = || depth_mean_by_samples(self, time_s, position, weights);
+        if self.interpolation != Interpolation::Linear || weights.nodes_m != self.depth_m.values() {
+            return by_samples();
+        }
+        // Where the grid's (y, x) are, and the mapping that turns grid-relative components.
+        let (at, turn) = match &self.mapping {
+            None => (position, None),
+            Some((mapping, grid_relative)) => match mapping.to_grid(position) {
+                Some((y, x)) => (GeoPoint::new(y, x), grid_relative.then_some(mapping)),
+                None => return by_samples(),
+            },
+        };
+        let (bt, by, bx) = (
+            self.time_s.bracket(time_s),
+            self.lat_deg.bracket(at.lat_deg),
+            match &self.lon_wrap {
+                Some(w) => w.bracket(&self.lon_deg, at.lon_deg),
+                None => self.lon_deg.bracket(at.lon_deg),
+            },
+        );
+        let pair = |b: Bracket| ([b.lower, b.upper], [1.0 - b.upper_weight, b.upper_weight]);
+        let ((ts, wt), (ys, wy), (xs, wx)) = (pair(bt), pair(by), pair(bx));
+        // The eight corners' offsets at the first level and their weights; a level further
+        // down is one level's stride on.
+        let mut corner = [(0usize, 0.0f64); 8];
+        for (j, c) in corner.iter_mut().enumerate() {
+            let (a, d, e) = (j >> 2, (j >> 1) & 1, j & 1);
+            *c = (
+                self.index(ts[a], weights.first, ys[d], xs[e]),
+                wt[a] * wy[d] * wx[e],
+            );
+        }
+        let stride = self.lat_deg.len() * self.lon_deg.len();
+        let (mut east, mut north) = (0.0f64, 0.0f64);
+        for (i, &w) in weights.weights.iter().enumerate() {
+            if w == 0.0 {
+                continue;
+            }
+            let level = i * stride;
+            let (mut e_level, mut n_level) = (0.0f64, 0.0f64);
+            for &(k, cw) in &corner {
+                e_level += cw * self.east_mps[k + level] as f64;
+                n_level += cw * self.north_mps[k + level] as f64;
+            }
+            east += w * e_level;
+            north += w * n_level;
+        }
+        if !(east.is_finite() && north.is_finite()) {
+            return by_samples();
+        }
+        if let Some(mapping) = turn {
+            return match mapping.to_east_north(position, east, north) {
+                Some((east_mps, north_mps)) => Current {
+                    east_mps,
+                    north_mps,
+                },
+                None => by_samples(),
+            };
+        }
+        Current {
+            east_mps: east,
+            north_mps: north,
+        }
+    }
+
     fn describe(&self) -> String {
         format!(
             "{}: {} × {} × {} × {}, {:?} interpolation",
@@ -338,6 +412,68 @@ mod tests {
         let c = f.current_at(150.0, 5.0, GeoPoint::new(43.3, 7.6));
         assert!((c.east_mps - (0.15 + 0.05)).abs() < 1e-6, "{c:?}");
         assert!((c.north_mps - 0.3 * 0.6).abs() < 1e-6, "{c:?}");
+    }
+
+    #[test]
+    fn a_depth_mean_from_the_levels_is_the_mean_of_samples_at_them() {
+        let f = field(|t, z, y, x| {
+            (
+                0.001 * t + 0.01 * z * (y - 42.0),
+                (y - 43.0) * (x - 7.0) - 0.002 * z,
+            )
+        });
+        let levels = f.depth_levels_m().to_vec();
+        let weights = [0.1, 0.0, 0.6, 0.3];
+        for (first, w) in [(0, &weights[..]), (1, &weights[1..]), (2, &weights[2..3])] {
+            let dw = DepthWeights {
+                nodes_m: &levels,
+                first,
+                weights: w,
+            };
+            for (t, p) in [
+                (150.0, GeoPoint::new(43.3, 7.6)),
+                (20.0, GeoPoint::new(43.9, 7.1)),
+                (-50.0, GeoPoint::new(45.0, 9.0)),
+            ] {
+                let fast = f.depth_mean_current(t, p, &dw);
+                let slow = depth_mean_by_samples(&f, t, p, &dw);
+                assert!(
+                    (fast.east_mps - slow.east_mps).abs() < 1e-12,
+                    "{fast:?} {slow:?}"
+                );
+                assert!(
+                    (fast.north_mps - slow.north_mps).abs() < 1e-12,
+                    "{fast:?} {slow:?}"
+                );
+                assert_ne!(fast, Current::ZERO);
+            }
+        }
+        // A masked corner: the levels' sum is NaN, so the samples (which weigh the valid
+        // corners) answer, never NaN.
+        let mut masked = field(|_, z, _, _| (z, 1.0));
+        let k = masked.index(1, 2, 1, 3);
+        masked.east_mps[k] = f32::NAN;
+        masked.north_mps[k] = f32::NAN;
+        let dw = DepthWeights {
+            nodes_m: &levels,
+            first: 0,
+            weights: &weights,
+        };
+        let p = GeoPoint::new(43.7, 7.6);
+        let got = masked.depth_mean_current(150.0, p, &dw);
+        assert!(got.east_mps.is_finite(), "{got:?}");
+        assert_eq!(got, depth_mean_by_samples(&masked, 150.0, p, &dw));
+        // Other nodes than the levels are sampled at those nodes.
+        let own = [2.0, 5.0];
+        let other = DepthWeights {
+            nodes_m: &own,
+            first: 0,
+            weights: &[0.5, 0.5],
+        };
+        let c = f.depth_mean_current(150.0, p, &other);
+        let expect =
+            0.5 * (f.current_at(150.0, 2.0, p).east_mps + f.current_at(150.0, 5.0, p).east_mps);
+        assert!((c.east_mps - expect).abs() < 1e-12);
     }
 
     #[test]
