@@ -106,6 +106,7 @@ fn truths_from_the_stated_error_fall_inside_p10_p90_four_times_in_five() {
             },
             other_currents: &[],
             density: None,
+            recovery: &[],
         };
         let e = ensemble_forecast(
             &inputs,

@@ -278,6 +278,7 @@ fn ensemble_scenario(repeats: usize, filter: Option<&str>) -> Result<()> {
         },
         other_currents: &[],
         density: None,
+        recovery: &[],
     };
     let config = EnsembleConfig {
         members: 1000,

@@ -2,7 +2,9 @@
 //! launch, a summary table and `ensemble.json`.
 
 use super::*;
-use glidepath::supervision::ensemble::{EnsembleConfig, EnsembleForecast, EnsembleInputs};
+use glidepath::supervision::ensemble::{
+    EnsembleConfig, EnsembleForecast, EnsembleInputs, RecoveryPoint,
+};
 use glidepath::supervision::{Fix, ForecastInputs, ModelState};
 
 /// The ensemble options of a run.
@@ -24,6 +26,51 @@ pub(super) struct EnsembleOptions {
     /// Correlation time of the current error, hours.
     #[arg(long, default_value_t = 48.0)]
     pub current_time_h: f64,
+    /// A recovery point for the point of no return: `launch`, a waypoint's name, or
+    /// `NAME=LAT,LON` (a harbour, 1 km validation distance). Repeat for several.
+    #[arg(long, value_name = "POINT")]
+    pub recovery: Vec<String>,
+}
+
+/// The recovery points the options name, on this plan.
+fn recovery_points(plan: &ResolvedPlan, specs: &[String]) -> Result<Vec<RecoveryPoint>> {
+    specs
+        .iter()
+        .map(|spec| {
+            let point = |name: &str, p: glidepath::geo::GeoPoint, r: f64| RecoveryPoint {
+                name: name.to_string(),
+                lat_deg: p.lat_deg,
+                lon_deg: p.lon_deg,
+                validation_distance_m: r,
+            };
+            if spec == "launch" {
+                return Ok(point("launch", plan.start, 1000.0));
+            }
+            if let Some(i) = plan.waypoint_names.iter().position(|n| n == spec) {
+                let (p, r) = plan.waypoints[i];
+                return Ok(point(spec, p, r));
+            }
+            let (name, at) = spec.split_once('=').unwrap_or((spec.as_str(), spec.as_str()));
+            let coords: Vec<f64> = at
+                .split(',')
+                .map(|v| v.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| {
+                    anyhow!(
+                        "--recovery {spec}: give `launch`, a waypoint of the plan ({}) or NAME=LAT,LON",
+                        plan.waypoint_names.join(", ")
+                    )
+                })?;
+            let p = match coords[..] {
+                [lat, lon] => glidepath::geo::GeoPoint::new(lat, lon),
+                _ => bail!("--recovery {spec}: NAME=LAT,LON takes two numbers"),
+            };
+            if !p.is_valid() {
+                bail!("--recovery {spec}: ({}, {}) is not a latitude and longitude", p.lat_deg, p.lon_deg);
+            }
+            Ok(point(name, p, 1000.0))
+        })
+        .collect()
 }
 
 /// Flies the ensemble of a plan from its launch.
@@ -42,6 +89,7 @@ pub(super) fn ensemble_from_launch(
         current_time_h: options.current_time_h,
         ..EnsembleConfig::default()
     };
+    let recovery = recovery_points(plan, &options.recovery)?;
     let mut model = ModelState::default();
     model.assimilate(plan, &Fix::launch(plan));
     let inputs = EnsembleInputs {
@@ -53,6 +101,7 @@ pub(super) fn ensemble_from_launch(
         },
         other_currents: &[],
         density: Some(env.density.as_ref()),
+        recovery: &recovery,
     };
     let started = Instant::now();
     let forecast = glidepath::supervision::ensemble::ensemble_forecast(
@@ -135,6 +184,25 @@ pub(super) fn ensemble_table(e: &EnsembleForecast, compute_ms: f64) -> String {
         100.0 * e.end.probability_below_low_battery,
         100.0 * e.end.probability_complete
     );
+    if let Some(p) = &e.point_of_no_return {
+        let names: Vec<&str> = p.recovery_points.iter().map(|r| r.name.as_str()).collect();
+        let when = match (&p.time, p.never_past) {
+            (_, f) if f >= 0.9 => {
+                "beyond the forecast: nine members in ten can turn back at their last surfacing"
+                    .to_string()
+            }
+            (Some(t), _) => short(t),
+            (None, _) => {
+                "already past: more than one member in ten cannot return from the start".into()
+            }
+        };
+        let _ = writeln!(
+            out,
+            "  point of no return (to {} with {:.0} %, at P90): {when}",
+            names.join(" or "),
+            p.critical_percent
+        );
+    }
     let reasons: Vec<String> = e
         .stop_reasons
         .iter()

@@ -20,7 +20,10 @@
 //! fan charts need, how much more payload power and distance the plan could take at P90, and,
 //! given recovery points, the point of no return.
 
+pub mod no_return;
 mod summary;
+
+pub use no_return::{PointOfNoReturn, RecoveryPoint};
 
 pub use summary::{
     EndSpread, EnsembleForecast, FanPoint, FeasibilityEnvelope, Quantiles, WaypointSpread,
@@ -172,6 +175,8 @@ pub struct Member {
     /// Cycles flown from templates, and through the full loop.
     pub template_cycles: u32,
     pub full_cycles: u32,
+    /// The member's point of no return, when recovery points were given.
+    pub no_return: Option<no_return::MemberNoReturn>,
 }
 
 /// The datasets an ensemble flies: the forecast's own first, then others as members.
@@ -181,6 +186,9 @@ pub struct EnsembleInputs<'a> {
     /// The water the members fly in, when known better than the model's (a loaded density
     /// field); otherwise the CTD profile the model learned, or the standard ocean.
     pub density: Option<&'a dyn crate::env::density::WaterDensity>,
+    /// Where the glider could be recovered: with any, every member finds its point of no
+    /// return.
+    pub recovery: &'a [RecoveryPoint],
 }
 
 /// A standard normal draw.
@@ -338,14 +346,25 @@ pub fn fly_members(
             guidance,
             &mut kernel,
         );
-        Member {
+        let mut member = Member {
             draw,
             plan,
             result,
             start,
             template_cycles: kernel.from_template,
             full_cycles: kernel.full,
+            no_return: None,
+        };
+        if !inputs.recovery.is_empty() {
+            member.no_return = Some(no_return::member_no_return(
+                &member,
+                &vehicle,
+                env,
+                guidance,
+                inputs.recovery,
+            ));
         }
+        member
     };
     use rayon::prelude::*;
     let members = (0..config.members).into_par_iter().map(member).collect();
@@ -360,5 +379,5 @@ pub fn ensemble_forecast(
     guidance: &dyn Guidance,
 ) -> Result<EnsembleForecast, String> {
     let (members, spreads) = fly_members(inputs, model, config, guidance)?;
-    Ok(summarise(&members, spreads, config))
+    Ok(summarise(&members, spreads, config, inputs.recovery))
 }

@@ -96,6 +96,8 @@ pub struct EnsembleForecast {
     pub end: EndSpread,
     pub fan: Vec<FanPoint>,
     pub envelope: FeasibilityEnvelope,
+    /// The point of no return at P90, when recovery points were given.
+    pub point_of_no_return: Option<super::PointOfNoReturn>,
     /// How many members stopped for each reason (`plan_complete`, `battery_empty`,
     /// `max_duration`, `waypoint_unreachable`, `grounded`, ...).
     pub stop_reasons: std::collections::BTreeMap<String, usize>,
@@ -109,6 +111,7 @@ pub fn summarise(
     members: &[Member],
     spreads: EnsembleSpreads,
     config: &EnsembleConfig,
+    recovery: &[super::RecoveryPoint],
 ) -> EnsembleForecast {
     let first = &members[0];
     let plan = &first.plan;
@@ -185,6 +188,12 @@ pub fn summarise(
         end,
         fan: fan_chart(members, config.fan_interval_h * 3600.0),
         envelope: envelope(members, config.low_battery_percent),
+        point_of_no_return: {
+            let points: Vec<_> = members.iter().filter_map(|m| m.no_return).collect();
+            (!points.is_empty()).then(|| {
+                super::no_return::at_p90(&points, recovery, plan.limits.critical_battery_percent)
+            })
+        },
         stop_reasons: members.iter().fold(Default::default(), |mut counts, m| {
             let code = serde_json::to_value(&m.result.metrics.stop_reason)
                 .ok()
