@@ -2008,6 +2008,46 @@ components:
           type:
           - string
           - 'null'
+    EndSpread:
+      type: object
+      description: The spread of the mission's end.
+      required:
+      - time_s
+      - time
+      - energy_left_percent
+      - energy_left_histogram
+      - probability_below_low_battery
+      - low_battery_percent
+      - probability_complete
+      properties:
+        energy_left_histogram:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+          description: 'The end battery''s distribution: members ending in each 5 % band, `[from, to, members]`.'
+        energy_left_percent:
+          $ref: '#/components/schemas/Quantiles'
+        low_battery_percent:
+          type: number
+          format: double
+        probability_below_low_battery:
+          type: number
+          format: double
+          description: The fraction of members ending below the low-battery level.
+        probability_complete:
+          type: number
+          format: double
+          description: The fraction of members that complete the plan.
+        time:
+          type: array
+          items:
+            type: string
+        time_s:
+          $ref: '#/components/schemas/Quantiles'
+          description: When the mission ends, seconds since the Unix epoch, and as RFC 3339 (P10, P50, P90).
     EndView:
       allOf:
       - $ref: '#/components/schemas/MissionEnd'
@@ -2046,6 +2086,178 @@ components:
           - 'null'
           format: double
           description: One standard deviation of the factor.
+    EnsembleForecast:
+      type: object
+      description: An ensemble forecast.
+      required:
+      - members
+      - seed
+      - spreads
+      - waypoints
+      - end
+      - fan
+      - envelope
+      - stop_reasons
+      - template_cycles
+      - full_cycles
+      properties:
+        end:
+          $ref: '#/components/schemas/EndSpread'
+        envelope:
+          $ref: '#/components/schemas/FeasibilityEnvelope'
+        fan:
+          type: array
+          items:
+            $ref: '#/components/schemas/FanPoint'
+        full_cycles:
+          type: integer
+          format: int64
+          minimum: 0
+        members:
+          type: integer
+          minimum: 0
+        point_of_no_return:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/PointOfNoReturn'
+            description: The point of no return at P90, when recovery points were given.
+        seed:
+          type: integer
+          format: int64
+          minimum: 0
+        spreads:
+          $ref: '#/components/schemas/EnsembleSpreads'
+        stop_reasons:
+          type: object
+          description: |-
+            How many members stopped for each reason (`plan_complete`, `battery_empty`,
+            `max_duration`, `waypoint_unreachable`, `grounded`, ...).
+          additionalProperties:
+            type: integer
+            minimum: 0
+          propertyNames:
+            type: string
+        template_cycles:
+          type: integer
+          format: int64
+          description: Cycles the members flew from templates, and through the full loop.
+          minimum: 0
+        waypoints:
+          type: array
+          items:
+            $ref: '#/components/schemas/WaypointSpread'
+    EnsembleSection:
+      type: object
+      description: A forecast's ensemble, or that it is on its way.
+      required:
+      - status
+      - members
+      properties:
+        forecast:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/EnsembleForecast'
+        members:
+          type: integer
+          minimum: 0
+        status:
+          type: string
+          description: '`pending` or `ready`.'
+    EnsembleSpreads:
+      type: object
+      description: The spreads an ensemble was drawn with.
+      required:
+      - current_sigma_mps
+      - current_length_km
+      - current_time_h
+      - current_sigma_source
+      - current_offset_sigma_mps
+      - factor
+      - factor_sigma
+      - trim_sigma_cc
+      - energy_used_sigma_j
+      - surface_time_sigma_s
+      - gps_sigma_m
+      - datasets
+      properties:
+        current_length_km:
+          type: number
+          format: double
+        current_offset_sigma_mps:
+          type: number
+          format: double
+          description: The uniform current offset (the mean correction's own uncertainty), m/s.
+        current_sigma_mps:
+          type: number
+          format: double
+          description: The correlated current error, m/s, km and hours.
+        current_sigma_source:
+          type: string
+          description: 'Where σ came from: `configured`, `residuals` or `prior`.'
+        current_time_h:
+          type: number
+          format: double
+        datasets:
+          type: integer
+          minimum: 0
+        energy_used_sigma_j:
+          type: number
+          format: double
+        factor:
+          type: number
+          format: double
+        factor_sigma:
+          type: number
+          format: double
+        gps_sigma_m:
+          type: number
+          format: double
+        surface_time_sigma_s:
+          type: number
+          format: double
+        trim_sigma_cc:
+          type: number
+          format: double
+    FanPoint:
+      type: object
+      description: 'The members'' spread at one time: what a fan chart draws.'
+      required:
+      - time_s
+      - members
+      - battery_percent
+      - lat_deg
+      - lon_deg
+      properties:
+        battery_percent:
+          $ref: '#/components/schemas/Quantiles'
+        lat_deg:
+          $ref: '#/components/schemas/Quantiles'
+        lon_deg:
+          $ref: '#/components/schemas/Quantiles'
+        members:
+          type: integer
+          description: Members still flying then (the quantiles are over them).
+          minimum: 0
+        time_s:
+          type: number
+          format: double
+    FeasibilityEnvelope:
+      type: object
+      description: How much more the plan could take and still end above the low-battery level at P90.
+      required:
+      - extra_payload_w
+      - extra_distance_km
+      properties:
+        extra_distance_km:
+          type: number
+          format: double
+          description: The most extra distance, km, at the members' own energy per kilometre over ground.
+        extra_payload_w:
+          type: number
+          format: double
+          description: |-
+            The most extra payload power, W, held for the whole mission. Exact for the members that
+            complete: payload power does not change the flight.
     FixQuality:
       type: object
       properties:
@@ -2208,6 +2420,16 @@ components:
           $ref: '#/components/schemas/EndView'
         energy_calibration:
           $ref: '#/components/schemas/EnergyCalibrationView'
+        ensemble:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/EnsembleSection'
+            description: |-
+              The forecast's ensemble (`[P10, P50, P90]` of every arrival and of the end, the end
+              battery's distribution, the chances of ending low and of completing, fan charts, the
+              feasibility envelope), computed after the heading is answered: `pending` in the
+              surfacing's own answer, `ready` in `GET …/forecast` once stored; absent when none is
+              computed (a server with `ensemble_members = 0`, forecasts not made at a surfacing).
         field_correction:
           $ref: '#/components/schemas/CurrentView'
           description: What the internal model adds to the current field for the rest of the mission.
@@ -2979,6 +3201,45 @@ components:
         state:
           type: string
           description: '`queued`, `running`, `done`, `failed` or `cancelled`.'
+    PointOfNoReturn:
+      type: object
+      description: The point of no return at P90.
+      required:
+      - recovery_points
+      - critical_percent
+      - can_return_now
+      - never_past
+      properties:
+        can_return_now:
+          type: number
+          format: double
+          description: The fraction of members that can return from the start.
+        critical_percent:
+          type: number
+          format: double
+        never_past:
+          type: number
+          format: double
+          description: |-
+            The fraction of members still able to return at the end of their forecast (the point
+            is beyond the mission for them).
+        recovery_points:
+          type: array
+          items:
+            $ref: '#/components/schemas/RecoveryPoint'
+        time:
+          type:
+          - string
+          - 'null'
+        time_s:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The latest surfacing from which nine members in ten can still reach a recovery point
+            with the critical battery, s since the Unix epoch and RFC 3339; `None` when more than
+            one member in ten cannot even from the start.
     PositionBody:
       type: object
       required:
@@ -3050,6 +3311,44 @@ components:
         type:
           type: string
           description: A URI naming the kind of problem (`about:blank` style tags under glidepath's namespace).
+    Quantiles:
+      type: object
+      description: P10, P50 and P90 of something.
+      required:
+      - p10
+      - p50
+      - p90
+      properties:
+        p10:
+          type: number
+          format: double
+        p50:
+          type: number
+          format: double
+        p90:
+          type: number
+          format: double
+    RecoveryPoint:
+      type: object
+      description: A place the glider can be recovered at.
+      required:
+      - name
+      - lat_deg
+      - lon_deg
+      - validation_distance_m
+      properties:
+        lat_deg:
+          type: number
+          format: double
+        lon_deg:
+          type: number
+          format: double
+        name:
+          type: string
+        validation_distance_m:
+          type: number
+          format: double
+          description: Within this distance the glider counts as there, m.
     Role:
       type: string
       description: What a token may do.
@@ -3400,6 +3699,36 @@ components:
           format: double
         name:
           type: string
+    WaypointSpread:
+      type: object
+      description: The spread of the arrival at one waypoint of the rest of the plan.
+      required:
+      - index
+      - name
+      - probability
+      properties:
+        arrival:
+          type:
+          - array
+          - 'null'
+          items:
+            type: string
+          description: 'The same as RFC 3339 times: P10, P50, P90.'
+        arrival_s:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Quantiles'
+            description: Arrival, seconds since the Unix epoch, over the members that arrive.
+        index:
+          type: integer
+          description: The waypoint's index in the plan, and its name.
+          minimum: 0
+        name:
+          type: string
+        probability:
+          type: number
+          format: double
+          description: The fraction of members that arrive.
   securitySchemes:
     bearer:
       type: http

@@ -68,6 +68,8 @@ pub struct ServiceConfig {
     pub current_memory_h: f64,
     /// Spread of the glider's trim before its dives are seen, cc.
     pub trim_sigma_cc: f64,
+    /// Members of the ensemble computed after every surfacing's forecast (0: none).
+    pub ensemble_members: usize,
 
     // Where datasets may come from (issue 9): registered paths and downloads.
     /// Directories registered dataset paths must lie in, besides `data_dir`.
@@ -111,6 +113,7 @@ impl Default for ServiceConfig {
             current_noise_mps: 0.04,
             current_memory_h: 72.0,
             trim_sigma_cc: 150.0,
+            ensemble_members: 50,
 
             dataset_dirs: Vec::new(),
             download_schemes: vec!["https".into()],
@@ -122,7 +125,7 @@ impl Default for ServiceConfig {
 }
 
 /// The settings, as `GLIDEPATH_<KEY>` reads them.
-const KEYS: [&str; 31] = [
+const KEYS: [&str; 32] = [
     "listen",
     "database_url",
     "max_body_bytes",
@@ -149,6 +152,7 @@ const KEYS: [&str; 31] = [
     "current_noise_mps",
     "current_memory_h",
     "trim_sigma_cc",
+    "ensemble_members",
     "dataset_dirs",
     "download_schemes",
     "download_allow_loopback",
@@ -212,6 +216,13 @@ impl ServiceConfig {
         positive("current_memory_h", self.current_memory_h)?;
         positive("trim_sigma_cc", self.trim_sigma_cc)?;
         positive("download_timeout_s", self.download_timeout_s)?;
+        let most = crate::supervision::ensemble::MAX_MEMBERS;
+        if self.ensemble_members > most {
+            return Err(ConfigError(format!(
+                "`ensemble_members` must be from 0 (none) to {most}, got {}",
+                self.ensemble_members
+            )));
+        }
         if let Some(s) = self
             .download_schemes
             .iter()

@@ -10,6 +10,7 @@
 //! as RFC 3339 text or Unix seconds, so the two schemas in `migrations/` stay the same.
 
 pub mod datasets;
+pub mod ensembles;
 pub mod forecast_record;
 pub mod forecasts;
 pub mod gliders;

@@ -127,6 +127,9 @@ pub fn test_config(db: &TestDb) -> ServiceConfig {
         max_body_bytes: 64 * 1024,
         // The tests write their datasets into temporary directories.
         dataset_dirs: vec![std::env::temp_dir()],
+        // Ensembles only where a test asks for them (tests/service/ensembles.rs): elsewhere
+        // they would only load the two cores behind the surfacings the tests time and count.
+        ensemble_members: 0,
         ..ServiceConfig::default()
     }
 }

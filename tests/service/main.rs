@@ -16,6 +16,7 @@ mod connections;
 mod container;
 mod coverage;
 mod dataset_sources;
+mod ensembles;
 mod forecast_cost;
 mod internal_model;
 mod jobs;

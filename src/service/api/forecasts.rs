@@ -12,6 +12,7 @@ use crate::service::auth::Caller;
 use crate::service::extract::{PathId, QueryParams};
 use crate::service::problem::{ApiResult, Problem};
 use crate::store::forecast_record::ForecastRecord;
+use crate::supervision::ensemble::EnsembleForecast;
 use crate::supervision::trim::BuoyancyFit;
 use crate::supervision::{
     CurrentModelView, CurrentSource, CycleObservation, Fix, ForecastStart, MissionEnd, ModelState,
@@ -165,6 +166,41 @@ pub struct ForecastView {
     pub end: EndView,
     pub warnings: Vec<Warning>,
     pub inputs: ForecastInputsView,
+    /// The forecast's ensemble (`[P10, P50, P90]` of every arrival and of the end, the end
+    /// battery's distribution, the chances of ending low and of completing, fan charts, the
+    /// feasibility envelope), computed after the heading is answered: `pending` in the
+    /// surfacing's own answer, `ready` in `GET …/forecast` once stored; absent when none is
+    /// computed (a server with `ensemble_members = 0`, forecasts not made at a surfacing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ensemble: Option<EnsembleSection>,
+}
+
+/// A forecast's ensemble, or that it is on its way.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct EnsembleSection {
+    /// `pending` or `ready`.
+    pub status: String,
+    pub members: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forecast: Option<EnsembleForecast>,
+}
+
+impl EnsembleSection {
+    pub fn pending(members: usize) -> Self {
+        Self {
+            status: "pending".into(),
+            members,
+            forecast: None,
+        }
+    }
+
+    pub fn ready(forecast: EnsembleForecast) -> Self {
+        Self {
+            status: "ready".into(),
+            members: forecast.members,
+            forecast: Some(forecast),
+        }
+    }
 }
 
 impl ForecastView {
@@ -220,6 +256,7 @@ impl ForecastView {
                 start: p.start,
                 model: p.model.clone(),
             },
+            ensemble: None,
         }
     }
 }
@@ -261,7 +298,12 @@ pub async fn forecast(
         .latest_forecast(&id)
         .await?
         .ok_or_else(|| Problem::not_found(format!("mission {id} has no forecast yet: start it")))?;
-    Ok(Json(ForecastView::of(&f)))
+    let mut view = ForecastView::of(&f);
+    view.ensemble = state
+        .stored_ensemble(&f.id)
+        .await?
+        .map(EnsembleSection::ready);
+    Ok(Json(view))
 }
 
 #[utoipa::path(get, path = "/v1/missions/{id}/forecasts", operation_id = "list_forecasts", tag = "forecasts", security(("bearer" = [])),

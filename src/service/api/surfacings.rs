@@ -399,11 +399,12 @@ pub async fn post(
         },
     )
     .await?;
-    answer(
-        &taken.row,
-        ForecastView::of(&taken.forecast),
-        taken.duplicate,
-    )
+    let mut view = ForecastView::of(&taken.forecast);
+    let members = state.config.ensemble_members;
+    if !taken.duplicate && members > 0 && taken.row.flag.is_none() {
+        view.ensemble = Some(super::forecasts::EnsembleSection::pending(members));
+    }
+    answer(&taken.row, view, taken.duplicate)
 }
 
 /// The mission a glider's reports go to: the one it flies, else the one whose plan it just

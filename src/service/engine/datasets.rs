@@ -66,6 +66,22 @@ impl AppState {
     /// The newest registered dataset of `kind` covering the point and time, loaded. A dataset
     /// that cannot be loaded (its file gone or broken) is marked failed, with the reason, and
     /// the next newest is used, down to none (still water, deep ocean).
+    /// The newest currents and bathymetry covering a fix, each with its row.
+    pub(super) async fn datasets_at(
+        &self,
+        fix: &crate::supervision::Fix,
+    ) -> EngineResult<(
+        Option<(DatasetRow, Arc<Loaded>)>,
+        Option<(DatasetRow, Arc<Loaded>)>,
+    )> {
+        Ok((
+            self.dataset(DatasetKind::Currents, fix.time_s, fix.position)
+                .await?,
+            self.dataset(DatasetKind::Bathymetry, fix.time_s, fix.position)
+                .await?,
+        ))
+    }
+
     pub(super) async fn dataset(
         &self,
         kind: DatasetKind,

@@ -235,6 +235,13 @@ pub async fn take_report(
             .await?
         {
             Recorded::Stored => {
+                if forecast_row.is_some() {
+                    state.spawn_ensemble(
+                        ctx.resolved.clone(),
+                        ctx.vehicle.clone(),
+                        forecast.clone(),
+                    );
+                }
                 return Ok(Taken {
                     row,
                     forecast,

@@ -147,14 +147,14 @@ pub struct MemberDraw {
 }
 
 /// The spreads an ensemble was drawn with.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct EnsembleSpreads {
     /// The correlated current error, m/s, km and hours.
     pub current_sigma_mps: f64,
     pub current_length_km: f64,
     pub current_time_h: f64,
     /// Where σ came from: `configured`, `residuals` or `prior`.
-    pub current_sigma_source: &'static str,
+    pub current_sigma_source: String,
     /// The uniform current offset (the mean correction's own uncertainty), m/s.
     pub current_offset_sigma_mps: f64,
     pub factor: f64,
@@ -264,7 +264,7 @@ pub fn fly_members(
         current_sigma_mps: sigma_mps,
         current_length_km: config.current_length_km,
         current_time_h: config.current_time_h,
-        current_sigma_source: source,
+        current_sigma_source: source.to_string(),
         current_offset_sigma_mps: offset_sigma_mps,
         factor: prepared.factor,
         factor_sigma,

@@ -87,7 +87,7 @@ pub struct FeasibilityEnvelope {
 }
 
 /// An ensemble forecast.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct EnsembleForecast {
     pub members: usize,
     pub seed: u64,
