@@ -118,19 +118,11 @@ pub(super) fn simulate(
             &opts.ensemble,
             members,
         )?;
-        let path = opts
-            .out
-            .as_deref()
-            .unwrap_or(Path::new("."))
-            .join("ensemble.json");
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("cannot create output directory {}", dir.display()))?;
-        }
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, serde_json::to_vec_pretty(&forecast)?)
-            .with_context(|| format!("cannot write {}", tmp.display()))?;
-        std::fs::rename(&tmp, &path).with_context(|| format!("cannot write {}", path.display()))?;
+        let path = write_into(
+            opts.out.as_deref().unwrap_or(Path::new(".")),
+            "ensemble.json",
+            serde_json::to_vec_pretty(&forecast)?,
+        )?;
         if opts.json {
             eprintln!("wrote {}", path.display());
         } else {
@@ -153,6 +145,18 @@ pub(super) fn simulate(
     Ok(())
 }
 
+/// Writes `bytes` as `dir/name` (making `dir`), beside the target and renamed, so that a crash
+/// never leaves a half-written file; returns the path.
+fn write_into(dir: &Path, name: &str, bytes: Vec<u8>) -> Result<PathBuf> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+    let path = dir.join(name);
+    let tmp = dir.join(format!(".{name}.tmp"));
+    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, &path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
+
 pub(super) fn write_outputs(
     dir: &Path,
     plan: &ResolvedPlan,
@@ -161,16 +165,7 @@ pub(super) fn write_outputs(
     compute_ms: f64,
     provenance: &provenance::Provenance,
 ) -> Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create output directory {}", dir.display()))?;
-    let write = |name: &str, bytes: Vec<u8>| -> Result<()> {
-        // Write beside the target and rename, so a crash never leaves a half-written file.
-        let path = dir.join(name);
-        let tmp = dir.join(format!(".{name}.tmp"));
-        std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-        std::fs::rename(&tmp, &path).with_context(|| format!("cannot write {}", path.display()))?;
-        Ok(())
-    };
+    let write = |name: &str, bytes: Vec<u8>| write_into(dir, name, bytes).map(|_| ());
     let mut csv = Vec::new();
     report::steps_csv(plan, steps, &mut csv)?;
     write("steps.csv", csv)?;

@@ -289,16 +289,6 @@ impl CycleTemplate {
         }
     }
 
-    /// How long the cycle lasts, s.
-    pub fn duration_s(&self) -> f64 {
-        self.duration_s
-    }
-
-    /// The energy the cycle uses without turning, J.
-    pub fn energy_j(&self) -> f64 {
-        self.energy.total_j()
-    }
-
     /// The time offset at which the through-water distance reaches `distance_m`, s.
     fn time_at_distance_s(&self, distance_m: f64) -> f64 {
         let d = &self.step_distance_m;

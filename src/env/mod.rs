@@ -42,6 +42,18 @@ impl Current {
     }
 }
 
+/// Currents add component by component (a field and its correction, a member's error).
+impl std::ops::Add for Current {
+    type Output = Current;
+
+    fn add(self, other: Current) -> Current {
+        Current {
+            east_mps: self.east_mps + other.east_mps,
+            north_mps: self.north_mps + other.north_mps,
+        }
+    }
+}
+
 /// A time-varying 3-D field of horizontal ocean current.
 pub trait CurrentField: Send + Sync {
     /// The current at a time (Unix seconds), depth (m, positive down) and position.
@@ -209,11 +221,7 @@ pub struct CurrentWithOffset<'a> {
 
 impl CurrentField for CurrentWithOffset<'_> {
     fn current_at(&self, time_s: f64, depth_m: f64, position: GeoPoint) -> Current {
-        let c = self.field.current_at(time_s, depth_m, position);
-        Current {
-            east_mps: c.east_mps + self.offset.east_mps,
-            north_mps: c.north_mps + self.offset.north_mps,
-        }
+        self.field.current_at(time_s, depth_m, position) + self.offset
     }
 
     fn depth_levels_m(&self) -> &[f64] {
@@ -226,11 +234,7 @@ impl CurrentField for CurrentWithOffset<'_> {
         position: GeoPoint,
         weights: &DepthWeights<'_>,
     ) -> Current {
-        let c = self.field.depth_mean_current(time_s, position, weights);
-        Current {
-            east_mps: c.east_mps + self.offset.east_mps,
-            north_mps: c.north_mps + self.offset.north_mps,
-        }
+        self.field.depth_mean_current(time_s, position, weights) + self.offset
     }
 
     fn describe(&self) -> String {

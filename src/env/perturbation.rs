@@ -174,12 +174,7 @@ impl<'a> PerturbedCurrents<'a> {
 
 impl CurrentField for PerturbedCurrents<'_> {
     fn current_at(&self, time_s: f64, depth_m: f64, position: GeoPoint) -> Current {
-        let c = self.field.current_at(time_s, depth_m, position);
-        let d = self.error_at(time_s, position);
-        Current {
-            east_mps: c.east_mps + d.east_mps,
-            north_mps: c.north_mps + d.north_mps,
-        }
+        self.field.current_at(time_s, depth_m, position) + self.error_at(time_s, position)
     }
 
     fn depth_levels_m(&self) -> &[f64] {

@@ -326,10 +326,7 @@ pub fn fly_members(
         start.glider.energy.prior_j += draw.energy_used_j - start.glider.energy.total_j();
         let corrected = CurrentWithOffset {
             field: datasets[draw.dataset],
-            offset: Current {
-                east_mps: prepared.correction.east_mps + draw.current_offset.east_mps,
-                north_mps: prepared.correction.north_mps + draw.current_offset.north_mps,
-            },
+            offset: prepared.correction + draw.current_offset,
         };
         let currents =
             PerturbedCurrents::new(&corrected, error, draw.current_seed, start.glider.position);

@@ -172,11 +172,7 @@ pub(crate) fn prepare<'a>(
                 .get(start_segment)
                 .map_or(0.0, |s| plan.cycle_plans[s.navigation].z_bottom_m),
         );
-        let r = fit.residual_over(next_dive_s, next_dive_s + cycle_s);
-        Current {
-            east_mps: f.east_mps + r.east_mps,
-            north_mps: f.north_mps + r.north_mps,
-        }
+        f + fit.residual_over(next_dive_s, next_dive_s + cycle_s)
     };
     let has_current = fit.cycles > 0
         || inputs.currents.current_at(next_dive_s, 0.0, start_position) != Current::ZERO;

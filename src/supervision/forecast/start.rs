@@ -2,7 +2,7 @@
 //! after it, where that dive ended (dead-reckoned over its logged flight and the estimated
 //! current), because that is where the glider is now, waiting for its heading.
 
-use crate::env::{Current, CurrentField};
+use crate::env::CurrentField;
 use crate::geo::{GeoPoint, ned_between, offset_ned};
 use crate::mission::ResolvedPlan;
 use crate::supervision::current::{CurrentFit, field_mean_over_cycle};
@@ -95,11 +95,7 @@ pub(super) fn forecast_start(
             dead_reckoned,
             d.max_depth_m,
         );
-        let residual = fit.residual_over(fix.time_s, arrival_s);
-        let drift = Current {
-            east_mps: field.east_mps + residual.east_mps,
-            north_mps: field.north_mps + residual.north_mps,
-        };
+        let drift = field + fit.residual_over(fix.time_s, arrival_s);
         start_position = offset_ned(dead_reckoned, drift.north_mps * dt, drift.east_mps * dt);
         if let Some(c) = next_cycle {
             start_used_j =
