@@ -734,6 +734,107 @@ paths:
                 $ref: '#/components/schemas/Problem'
       security:
       - bearer: []
+  /v1/missions/{id}/ensemble:
+    get:
+      tags:
+      - forecasts
+      operationId: get_mission_ensemble
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: 'The mission''s ensemble settings (empty: the server''s defaults)'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MissionEnsemble'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+    put:
+      tags:
+      - forecasts
+      operationId: set_mission_ensemble
+      parameters:
+      - name: id
+        in: path
+        description: Mission id
+        required: true
+        schema:
+          type: string
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/MissionEnsemble'
+        required: true
+      responses:
+        '200':
+          description: The settings now in force, for the next forecast's ensemble
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MissionEnsemble'
+        '400':
+          description: Not JSON
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: No or unknown token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: An ingest token
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such mission
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The mission has ended
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: A setting is invalid or unknown, naming it
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
   /v1/missions/{id}/events:
     get:
       tags:
@@ -2171,7 +2272,6 @@ components:
       - current_length_km
       - current_time_h
       - current_sigma_source
-      - current_offset_sigma_mps
       - factor
       - factor_sigma
       - trim_sigma_cc
@@ -2180,13 +2280,20 @@ components:
       - gps_sigma_m
       - datasets
       properties:
+        current_bias_sigma_mps:
+          type: number
+          format: double
+          description: Prior spread of the field's bias (its mean error over the area), m/s.
         current_length_km:
           type: number
           format: double
-        current_offset_sigma_mps:
+        current_measurement_noise_mps:
           type: number
           format: double
-          description: The uniform current offset (the mean correction's own uncertainty), m/s.
+        current_measurements:
+          type: integer
+          description: The cycles' measured errors the members are conditioned on, and their noise, m/s.
+          minimum: 0
         current_sigma_mps:
           type: number
           format: double
@@ -2514,6 +2621,27 @@ components:
           - 'null'
         vehicle_model:
           type: string
+    Harbour:
+      type: object
+      description: A safe harbour (or a ship's station) to recover the glider at.
+      required:
+      - name
+      - lat_deg
+      - lon_deg
+      properties:
+        lat_deg:
+          type: number
+          format: double
+        lon_deg:
+          type: number
+          format: double
+        name:
+          type: string
+        validation_distance_m:
+          type: number
+          format: double
+          description: Within this distance the glider counts as there, m (default 1000).
+      additionalProperties: false
     JobView:
       type: object
       required:
@@ -2640,6 +2768,80 @@ components:
         time_s:
           type: number
           format: double
+    MissionEnsemble:
+      type: object
+      description: |-
+        How a mission's ensembles are drawn. Every field is optional: what is not set comes from the
+        server (`ensemble_members`) or the ensemble's defaults.
+      properties:
+        current_datasets:
+          type: array
+          items:
+            type: string
+          description: |-
+            Registered current datasets flown besides the one covering the glider: member `k`
+            flies dataset `k mod n` (a multi-model ensemble).
+        current_length_km:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Correlation length (km) and time (hours) of the current error (defaults 30 km, 48 h).
+        current_sigma_mps:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The stated σ of the current error, m/s per component; absent: the model's residuals
+            (or its prior, before three cycles).
+        current_time_h:
+          type:
+          - number
+          - 'null'
+          format: double
+        gps_sigma_m:
+          type:
+          - number
+          - 'null'
+          format: double
+        low_battery_percent:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: The level the pilot must not go below, percent (default 15).
+        members:
+          type:
+          - integer
+          - 'null'
+          description: |-
+            Members of each forecast's ensemble for this mission (0: none); absent: the server's
+            `ensemble_members`.
+          minimum: 0
+        recovery:
+          type: array
+          items:
+            $ref: '#/components/schemas/RecoverySpec'
+          description: |-
+            Where the glider could be recovered (`"launch"`, `{"waypoint": NAME}`,
+            `{"harbour": {name, lat_deg, lon_deg, validation_distance_m}}`): with any, every
+            ensemble has the point of no return, and the mission is warned when the next cycle
+            would cross it.
+        seed:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: Seed of the draws (default 1).
+          minimum: 0
+        surface_time_sigma_s:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: σ of the time at the surface, s (default 60), and of a GPS fix, m (default 10).
+      additionalProperties: false
     MissionEventView:
       type: object
       required:
@@ -3209,6 +3411,8 @@ components:
       - critical_percent
       - can_return_now
       - never_past
+      - turn_back_now
+      - next_cycle_crosses
       properties:
         can_return_now:
           type: number
@@ -3223,6 +3427,11 @@ components:
           description: |-
             The fraction of members still able to return at the end of their forecast (the point
             is beyond the mission for them).
+        next_cycle_crosses:
+          type: boolean
+          description: |-
+            The next cycle would take the glider past the point at P90: more than one member in ten
+            must turn back now.
         recovery_points:
           type: array
           items:
@@ -3240,6 +3449,17 @@ components:
             The latest surfacing from which nine members in ten can still reach a recovery point
             with the critical battery, s since the Unix epoch and RFC 3339; `None` when more than
             one member in ten cannot even from the start.
+        turn_back_now:
+          type: number
+          format: double
+          description: |-
+            The fraction of members for which this surfacing is the last chance to turn back (or
+            that cannot return at all).
+        warning:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Warning'
+            description: What the pilot is told when the next cycle crosses the point.
     PositionBody:
       type: object
       required:
@@ -3349,6 +3569,29 @@ components:
           type: number
           format: double
           description: Within this distance the glider counts as there, m.
+    RecoverySpec:
+      oneOf:
+      - type: string
+        description: Where the plan starts (1 km validation distance).
+        enum:
+        - launch
+      - type: object
+        description: A waypoint of the plan, by name, with its own validation distance.
+        required:
+        - waypoint
+        properties:
+          waypoint:
+            type: string
+            description: A waypoint of the plan, by name, with its own validation distance.
+      - type: object
+        description: A place of its own.
+        required:
+        - harbour
+        properties:
+          harbour:
+            $ref: '#/components/schemas/Harbour'
+            description: A place of its own.
+      description: 'A recovery point as a pilot names it: the launch, a waypoint of the plan, or a harbour.'
     Role:
       type: string
       description: What a token may do.

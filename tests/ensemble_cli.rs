@@ -84,3 +84,19 @@ fn ensemble_settings_that_make_no_ensemble_are_refused() {
         assert!(err.contains("--ensemble") && err.contains(says), "{err}");
     }
 }
+
+#[test]
+fn recovery_points_that_are_not_there_are_refused_naming_them() {
+    for (point, says) in [
+        ("Bastia", "give `launch`, a waypoint of the plan"),
+        ("reef=95,7", "is not a latitude and longitude"),
+        ("reef=43,7,1", "takes two numbers"),
+    ] {
+        let (ok, _, err) = glidepath(&["demo", "--ensemble", "10", "--recovery", point]);
+        assert!(!ok, "{point}");
+        assert!(
+            err.contains(&format!("--recovery {point}")) && err.contains(says),
+            "{err}"
+        );
+    }
+}

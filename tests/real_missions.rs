@@ -24,6 +24,8 @@ struct Scored {
     file: u32,
     surfacings: usize,
     forecast: Forecast,
+    /// The model the forecast was made from.
+    model: ModelState,
     /// End error, s, and the real time remaining from the forecast's start.
     end_error_s: f64,
     remaining_s: f64,
@@ -91,7 +93,7 @@ fn replay(
             model.record_dive(d);
         }
         let fc = forecast(&inputs, &model).unwrap();
-        model = fc.model.clone();
+        let model_before = std::mem::replace(&mut model, fc.model.clone());
         let start = fc.from.time_s;
         let next_dive = fc.from.dive + 1;
         let next = fc.track.get(1);
@@ -133,6 +135,7 @@ fn replay(
                 logged_speed(Phase::Ascent),
             ),
             forecast: fc,
+            model: model_before,
         });
     }
     out
@@ -294,4 +297,104 @@ fn sea046_mission_45_forecasts_hold() {
             );
         }
     }
+}
+
+/// The ensemble at every surfacing of a real mission against what really happened: how often
+/// the real end of the plan (and the battery the glider reported there) fell inside P10–P90.
+fn ensemble_coverage(m: &RealMission, vehicle: &SeaExplorer) -> (usize, usize, usize, usize) {
+    use glidepath::supervision::ensemble::{EnsembleConfig, EnsembleInputs, ensemble_forecast};
+    let resolved = m.plan.validate(vehicle, "replay").unwrap();
+    let scored = replay(&resolved, vehicle, &m.files, &m.truth, m.real_end_s);
+    let pack = vehicle
+        .battery_pack(&resolved.battery_pack)
+        .unwrap()
+        .clone();
+    // The battery at the end: the charge the glider's voltage gave in the file after the plan
+    // ended.
+    let end_dive = m
+        .truth
+        .cycles
+        .iter()
+        .find(|(c, _, a)| *a == Some(m.real_end_s) && *c > 0)
+        .map(|(c, _, _)| *c)
+        .unwrap();
+    let real_battery = m
+        .truth
+        .file(end_dive)
+        .and_then(|(_, c, _)| c.voltage_v)
+        .and_then(|v| pack.charge_from_voltage(v))
+        .map(|r| r.percent);
+    let still = UniformCurrent(Current::ZERO);
+    let (mut ends, mut ends_in, mut batteries, mut batteries_in) = (0, 0, 0, 0);
+    for s in scored.iter().filter(|s| s.remaining_s > 600.0) {
+        let inputs = EnsembleInputs {
+            forecast: ForecastInputs {
+                plan: &resolved,
+                vehicle,
+                currents: &still,
+                bathymetry: &DeepOcean,
+            },
+            other_currents: &[],
+            density: None,
+            recovery: &[],
+        };
+        let config = EnsembleConfig {
+            members: 200,
+            ..EnsembleConfig::default()
+        };
+        let e = ensemble_forecast(
+            &inputs,
+            &s.model,
+            &config,
+            &glidepath::mission::guidance::BearingWithCompensation,
+        )
+        .unwrap();
+        let t = e.end.time_s;
+        let b = e.end.energy_left_percent;
+        assert!(t.p10 <= t.p50 && t.p50 <= t.p90 && b.p10 <= b.p50 && b.p50 <= b.p90);
+        ends += 1;
+        let end_in = t.covers(m.real_end_s);
+        ends_in += end_in as usize;
+        let battery_in = real_battery.map(|r| b.covers(r));
+        if let Some(inside) = battery_in {
+            batteries += 1;
+            batteries_in += inside as usize;
+        }
+        eprintln!(
+            "{} file {:>3}: end P10 {:+6.0} P50 {:+6.0} P90 {:+6.0} s from the real one ({}), battery P10–P90 {:.1}–{:.1} % against {:?} %, current σ {:.3} m/s ({}), {} measurements",
+            m.name,
+            s.file,
+            t.p10 - m.real_end_s,
+            t.p50 - m.real_end_s,
+            t.p90 - m.real_end_s,
+            if end_in { "inside" } else { "outside" },
+            b.p10,
+            b.p90,
+            real_battery.map(|r| (r * 10.0).round() / 10.0),
+            e.spreads.current_sigma_mps,
+            e.spreads.current_sigma_source,
+            e.spreads.current_measurements,
+        );
+    }
+    eprintln!(
+        "{}: the real end inside P10–P90 at {ends_in} of {ends} surfacings, the real end battery at {batteries_in} of {batteries}",
+        m.name
+    );
+    (ends, ends_in, batteries, batteries_in)
+}
+
+#[test]
+fn the_ensembles_at_every_real_surfacing_against_the_real_ends() {
+    let vehicle = SeaExplorer::default_config();
+    let Some(a) = sea035(&vehicle) else { return };
+    let Some(b) = sea046(&vehicle) else { return };
+    let (ends, ends_in, batteries, batteries_in) = {
+        let x = ensemble_coverage(&a, &vehicle);
+        let y = ensemble_coverage(&b, &vehicle);
+        (x.0 + y.0, x.1 + y.1, x.2 + y.2, x.3 + y.3)
+    };
+    eprintln!(
+        "real missions: end inside P10–P90 at {ends_in} of {ends} surfacings, end battery at {batteries_in} of {batteries}"
+    );
+    assert!(ends >= 10, "{ends} surfacings scored");
 }

@@ -2,6 +2,7 @@
 //! launch, a summary table and `ensemble.json`.
 
 use super::*;
+use glidepath::supervision::ensemble::no_return::{Harbour, RecoverySpec};
 use glidepath::supervision::ensemble::{
     EnsembleConfig, EnsembleForecast, EnsembleInputs, RecoveryPoint,
 };
@@ -37,40 +38,41 @@ fn recovery_points(plan: &ResolvedPlan, specs: &[String]) -> Result<Vec<Recovery
     specs
         .iter()
         .map(|spec| {
-            let point = |name: &str, p: glidepath::geo::GeoPoint, r: f64| RecoveryPoint {
-                name: name.to_string(),
-                lat_deg: p.lat_deg,
-                lon_deg: p.lon_deg,
-                validation_distance_m: r,
-            };
-            if spec == "launch" {
-                return Ok(point("launch", plan.start, 1000.0));
-            }
-            if let Some(i) = plan.waypoint_names.iter().position(|n| n == spec) {
-                let (p, r) = plan.waypoints[i];
-                return Ok(point(spec, p, r));
-            }
-            let (name, at) = spec.split_once('=').unwrap_or((spec.as_str(), spec.as_str()));
-            let coords: Vec<f64> = at
-                .split(',')
-                .map(|v| v.trim().parse::<f64>())
-                .collect::<Result<_, _>>()
-                .map_err(|_| {
-                    anyhow!(
-                        "--recovery {spec}: give `launch`, a waypoint of the plan ({}) or NAME=LAT,LON",
-                        plan.waypoint_names.join(", ")
-                    )
-                })?;
-            let p = match coords[..] {
-                [lat, lon] => glidepath::geo::GeoPoint::new(lat, lon),
-                _ => bail!("--recovery {spec}: NAME=LAT,LON takes two numbers"),
-            };
-            if !p.is_valid() {
-                bail!("--recovery {spec}: ({}, {}) is not a latitude and longitude", p.lat_deg, p.lon_deg);
-            }
-            Ok(point(name, p, 1000.0))
+            recovery_spec(plan, spec)?
+                .resolve(plan)
+                .map_err(|e| anyhow!("--recovery {spec}: {e}"))
         })
         .collect()
+}
+
+/// `launch`, a waypoint's name or `NAME=LAT,LON`.
+fn recovery_spec(plan: &ResolvedPlan, spec: &str) -> Result<RecoverySpec> {
+    if spec == "launch" {
+        return Ok(RecoverySpec::Launch);
+    }
+    if plan.waypoint_names.iter().any(|n| n == spec) {
+        return Ok(RecoverySpec::Waypoint(spec.to_string()));
+    }
+    let (name, at) = spec.split_once('=').unwrap_or((spec, spec));
+    let coords: Vec<f64> = at
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            anyhow!(
+                "--recovery {spec}: give `launch`, a waypoint of the plan ({}) or NAME=LAT,LON",
+                plan.waypoint_names.join(", ")
+            )
+        })?;
+    match coords[..] {
+        [lat_deg, lon_deg] => Ok(RecoverySpec::Harbour(Harbour {
+            name: name.to_string(),
+            lat_deg,
+            lon_deg,
+            validation_distance_m: 1000.0,
+        })),
+        _ => bail!("--recovery {spec}: NAME=LAT,LON takes two numbers"),
+    }
 }
 
 /// Flies the ensemble of a plan from its launch.

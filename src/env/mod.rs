@@ -96,6 +96,17 @@ pub struct DepthWeights<'a> {
     pub weights: &'a [f64],
 }
 
+impl DepthWeights<'_> {
+    /// A depth mean plus a current the same at every depth, weighted as the nodes are.
+    pub fn plus_uniform(&self, mean: Current, uniform: Current) -> Current {
+        let total: f64 = self.weights.iter().sum();
+        Current {
+            east_mps: mean.east_mps + total * uniform.east_mps,
+            north_mps: mean.north_mps + total * uniform.north_mps,
+        }
+    }
+}
+
 /// [`CurrentField::depth_mean_current`] one sample a node.
 pub fn depth_mean_by_samples<F: CurrentField + ?Sized>(
     field: &F,

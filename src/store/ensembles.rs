@@ -1,4 +1,5 @@
-//! Ensembles: the spread of a forecast, stored beside it once computed.
+//! Ensembles: the spread of a forecast, stored beside it once computed, and each mission's
+//! ensemble settings.
 
 use super::{Store, StoreError, with_pool};
 
@@ -32,5 +33,70 @@ impl Store {
         .fetch_optional(p)
         .await)?;
         Ok(body)
+    }
+
+    /// Sets a mission's ensemble settings (JSON), replacing any, with an `ensemble` event.
+    pub async fn set_mission_ensemble(
+        &self,
+        mission_id: &str,
+        settings: &str,
+        author: &str,
+        at: &str,
+    ) -> Result<(), StoreError> {
+        let event_id = super::new_id();
+        with_pool!(self, p => {
+            let mut tx = p.begin().await?;
+            sqlx::query(
+                "INSERT INTO mission_ensembles (mission_id, settings, author, updated_at) VALUES ($1, $2, $3, $4) ON CONFLICT (mission_id) DO UPDATE SET settings = excluded.settings, author = excluded.author, updated_at = excluded.updated_at",
+            )
+            .bind(mission_id)
+            .bind(settings)
+            .bind(author)
+            .bind(at)
+            .execute(&mut *tx)
+            .await?;
+            sqlx::query("INSERT INTO mission_events (id, mission_id, action, detail, author, created_at) VALUES ($1, $2, 'ensemble', $3, $4, $5)")
+                .bind(&event_id)
+                .bind(mission_id)
+                .bind(settings)
+                .bind(author)
+                .bind(at)
+                .execute(&mut *tx)
+                .await?;
+            tx.commit().await
+        })?;
+        Ok(())
+    }
+
+    /// A mission's ensemble settings (JSON), if a pilot set any.
+    pub async fn mission_ensemble(&self, mission_id: &str) -> Result<Option<String>, StoreError> {
+        let body = with_pool!(self, p => sqlx::query_scalar::<_, String>(
+            "SELECT settings FROM mission_ensembles WHERE mission_id = $1",
+        )
+        .bind(mission_id)
+        .fetch_optional(p)
+        .await)?;
+        Ok(body)
+    }
+
+    /// Records something the service noticed about a mission (author `glidepath`).
+    pub async fn mission_warning(
+        &self,
+        mission_id: &str,
+        action: &str,
+        detail: &str,
+        at: &str,
+    ) -> Result<(), StoreError> {
+        let id = super::new_id();
+        with_pool!(self, p => sqlx::query("INSERT INTO mission_events (id, mission_id, action, detail, author, created_at) VALUES ($1, $2, $3, $4, 'glidepath', $5)")
+            .bind(&id)
+            .bind(mission_id)
+            .bind(action)
+            .bind(detail)
+            .bind(at)
+            .execute(p)
+            .await
+            .map(|_| ()))?;
+        Ok(())
     }
 }

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod real;
+pub mod truths;
 
 use glidepath::dive::TimeStep;
 use glidepath::geo::{GeoPoint, destination};

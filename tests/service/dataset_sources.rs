@@ -8,7 +8,7 @@ use glidepath::mission::scenarios;
 use serde_json::{Value, json};
 use std::path::Path;
 
-fn write_currents(path: &Path) {
+pub fn write_currents(path: &Path) {
     let plan = scenarios::nice_calvi();
     let field = scenarios::ligurian_sea_for(&plan)
         .gridded_currents(2)

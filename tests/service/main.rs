@@ -16,6 +16,7 @@ mod connections;
 mod container;
 mod coverage;
 mod dataset_sources;
+mod ensemble_coverage;
 mod ensembles;
 mod forecast_cost;
 mod internal_model;

@@ -2,6 +2,7 @@
 //! core's types and answers JSON (errors as problem+json).
 
 pub mod datasets;
+pub mod ensembles;
 pub mod forecasts;
 pub mod gliders;
 pub mod missions;
@@ -44,6 +45,7 @@ pub fn routes(telemetry_max_bytes: usize) -> OpenApiRouter<AppState> {
         .routes(routes!(plans::plans))
         .routes(routes!(plans::plan))
         .routes(routes!(missions::events))
+        .routes(routes!(ensembles::get, ensembles::put))
         .routes(routes!(forecasts::forecast))
         .routes(routes!(forecasts::forecasts))
         .routes(routes!(forecasts::track))

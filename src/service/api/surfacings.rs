@@ -400,8 +400,8 @@ pub async fn post(
     )
     .await?;
     let mut view = ForecastView::of(&taken.forecast);
-    let members = state.config.ensemble_members;
-    if !taken.duplicate && members > 0 && taken.row.flag.is_none() {
+    let members = taken.ensemble_members;
+    if members > 0 && taken.row.flag.is_none() {
         view.ensemble = Some(super::forecasts::EnsembleSection::pending(members));
     }
     answer(&taken.row, view, taken.duplicate)

@@ -6,21 +6,16 @@ use super::datasets::environment;
 use super::error::{EngineError, EngineResult};
 use crate::env::DatasetKind;
 use crate::mission::ResolvedPlan;
-use crate::mission::guidance::BearingWithCompensation;
 use crate::service::AppState;
 use crate::store::forecast_record::{
     FORECAST_FORMAT, ForecastProvenance, ForecastRecord, ForecastTarget,
 };
 use crate::store::forecasts::ForecastRow;
 use crate::store::new_id;
-use crate::supervision::ensemble::{
-    EnsembleConfig, EnsembleForecast, EnsembleInputs, ensemble_forecast,
-};
 use crate::supervision::{CycleObservation, ForecastInputs, ModelState, forecast};
 use crate::vehicle::Vehicle;
 use std::sync::Arc;
 use std::time::Instant;
-use tracing::Instrument;
 
 impl AppState {
     /// The forecast from `model` (whose last fix is the start), as a record and as the row that
@@ -163,99 +158,5 @@ impl AppState {
             currents.map(|(d, _)| d.id),
             bathymetry.map(|(d, _)| d.id),
         ))
-    }
-}
-
-impl AppState {
-    /// The ensemble of a stored forecast, from what the forecast was computed from (its model
-    /// state and the datasets covering its start), on the forecast pool behind the surfacings
-    /// a glider waits for; stored beside the forecast.
-    pub async fn compute_ensemble(
-        &self,
-        resolved: Arc<ResolvedPlan>,
-        vehicle: Arc<dyn Vehicle>,
-        record: &ForecastRecord,
-    ) -> EngineResult<EnsembleForecast> {
-        let members = self.config.ensemble_members;
-        if members == 0 {
-            return Err(EngineError::InvalidReport(
-                "ensembles are off on this server (ensemble_members = 0)".into(),
-            ));
-        }
-        let fix = record.provenance.start;
-        let (currents, bathymetry) = self.datasets_at(&fix).await?;
-        let resolved = Arc::new(resolved.with_step_budget(self.config.max_forecast_steps));
-        let model = record.provenance.model.clone();
-        let slot = self.engine.forecast_slot(false).await?;
-        let currents_loaded = currents.as_ref().map(|(_, l)| l.clone());
-        let bathymetry_loaded = bathymetry.as_ref().map(|(_, l)| l.clone());
-        let ensemble = tokio::task::spawn_blocking(move || {
-            let _slot = slot;
-            let (field, seabed) =
-                environment(currents_loaded.as_deref(), bathymetry_loaded.as_deref());
-            let inputs = EnsembleInputs {
-                forecast: ForecastInputs {
-                    plan: &resolved,
-                    vehicle: vehicle.as_ref(),
-                    currents: field,
-                    bathymetry: seabed,
-                },
-                other_currents: &[],
-                density: None,
-                recovery: &[],
-            };
-            let config = EnsembleConfig {
-                members,
-                ..EnsembleConfig::default()
-            };
-            ensemble_forecast(&inputs, &model, &config, &BearingWithCompensation)
-        })
-        .await
-        .map_err(|e| EngineError::Internal(format!("the ensemble failed: {e}")))?
-        .map_err(EngineError::InvalidReport)?;
-        let body = serde_json::to_string(&ensemble)
-            .map_err(|e| EngineError::Internal(format!("the ensemble is not JSON: {e}")))?;
-        self.store
-            .insert_ensemble(&record.id, &crate::service::now_rfc3339(), &body)
-            .await?;
-        Ok(ensemble)
-    }
-
-    /// Computes and stores a forecast's ensemble in the background: the heading is answered
-    /// first, and the ensemble joins the forecast (`GET …/forecast`) when it is done.
-    pub fn spawn_ensemble(
-        &self,
-        resolved: Arc<ResolvedPlan>,
-        vehicle: Arc<dyn Vehicle>,
-        record: ForecastRecord,
-    ) {
-        if self.config.ensemble_members == 0 {
-            return;
-        }
-        let state = self.clone();
-        let span = tracing::info_span!("ensemble", forecast = %record.id);
-        tokio::spawn(
-            async move {
-                if let Err(e) = state.compute_ensemble(resolved, vehicle, &record).await {
-                    tracing::warn!("the ensemble of forecast {} failed: {e}", record.id);
-                }
-            }
-            .instrument(span),
-        );
-    }
-
-    /// The stored ensemble of a forecast, if computed.
-    pub async fn stored_ensemble(
-        &self,
-        forecast_id: &str,
-    ) -> EngineResult<Option<EnsembleForecast>> {
-        match self.store.ensemble(forecast_id).await? {
-            None => Ok(None),
-            Some(body) => serde_json::from_str(&body).map(Some).map_err(|e| {
-                EngineError::Internal(format!(
-                    "the stored ensemble of {forecast_id} is unreadable: {e}"
-                ))
-            }),
-        }
     }
 }

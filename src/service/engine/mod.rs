@@ -10,6 +10,7 @@
 //! (`max_forecast_steps`): a plan that needs more is refused (422), not run for minutes.
 
 mod datasets;
+pub mod ensembles;
 mod error;
 mod forecasts;
 pub mod plannings;

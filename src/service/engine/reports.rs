@@ -80,6 +80,9 @@ pub struct Taken {
     pub forecast: ForecastRecord,
     /// The same report was stored before: this is the answer it got then.
     pub duplicate: bool,
+    /// Members of the ensemble computed for this answer's forecast in the background (0:
+    /// none).
+    pub ensemble_members: usize,
 }
 
 /// The stored answer of a stored report.
@@ -97,6 +100,7 @@ pub async fn stored(state: &AppState, row: SurfacingRow) -> EngineResult<Taken> 
         row,
         forecast: ForecastRecord::from_json(&f.body)?,
         duplicate: true,
+        ensemble_members: 0,
     })
 }
 
@@ -235,17 +239,24 @@ pub async fn take_report(
             .await?
         {
             Recorded::Stored => {
+                let mut ensemble_members = 0;
                 if forecast_row.is_some() {
+                    ensemble_members = state
+                        .mission_ensemble(&ctx.mission.id)
+                        .await?
+                        .members(state.config.ensemble_members);
                     state.spawn_ensemble(
                         ctx.resolved.clone(),
                         ctx.vehicle.clone(),
                         forecast.clone(),
+                        ensemble_members,
                     );
                 }
                 return Ok(Taken {
                     row,
                     forecast,
                     duplicate: false,
+                    ensemble_members,
                 });
             }
             Recorded::Duplicate(first) => return stored(state, *first).await,

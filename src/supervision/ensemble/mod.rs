@@ -34,8 +34,10 @@ use super::ForecastInputs;
 use super::forecast::prepare;
 use super::{FACTOR_RANGE, ModelState, field_mean_over_cycle};
 use crate::dive::NoSteps;
-use crate::env::perturbation::{CurrentError, PerturbedCurrents};
-use crate::env::{Current, CurrentField, CurrentWithOffset, Environment};
+use crate::env::perturbation::{
+    ConditionedCurrents, CurrentError, ErrorObservation, Measurements, MemberDraws,
+};
+use crate::env::{Current, CurrentField, Environment};
 use crate::geo::offset_ned;
 use crate::mission::guidance::Guidance;
 use crate::mission::{MissionResult, MissionState, ResolvedPlan, TemplateCycles};
@@ -138,9 +140,9 @@ pub struct MemberDraw {
     pub factor: f64,
     pub trim_cc: f64,
     pub energy_used_j: f64,
-    /// The uniform part of the current error, m/s.
-    #[schema(value_type = Object)]
-    pub current_offset: Current,
+    /// Standard normal draws of the field's bias (east, north), before the measurements.
+    #[serde(default)]
+    pub bias_draw: [f64; 2],
     pub surface_time_offset_s: f64,
     pub gps_offset_m: [f64; 2],
     pub dataset: usize,
@@ -155,8 +157,14 @@ pub struct EnsembleSpreads {
     pub current_time_h: f64,
     /// Where σ came from: `configured`, `residuals` or `prior`.
     pub current_sigma_source: String,
-    /// The uniform current offset (the mean correction's own uncertainty), m/s.
-    pub current_offset_sigma_mps: f64,
+    /// Prior spread of the field's bias (its mean error over the area), m/s.
+    #[serde(default)]
+    pub current_bias_sigma_mps: f64,
+    /// The cycles' measured errors the members are conditioned on, and their noise, m/s.
+    #[serde(default)]
+    pub current_measurements: usize,
+    #[serde(default)]
+    pub current_measurement_noise_mps: f64,
     pub factor: f64,
     pub factor_sigma: f64,
     pub trim_sigma_cc: f64,
@@ -222,6 +230,30 @@ fn residual_scatter_mps(
     Some((sum / (2.0 * cycles.len() as f64)).sqrt())
 }
 
+/// The errors of the field the model's last 16 cycles measured (observed current minus the
+/// field's mean over the cycle).
+fn measured_errors(model: &ModelState, currents: &dyn CurrentField) -> Vec<ErrorObservation> {
+    const MOST: usize = 16;
+    let cycles = &model.currents.cycles;
+    cycles[cycles.len().saturating_sub(MOST)..]
+        .iter()
+        .map(|c| {
+            let f = field_mean_over_cycle(currents, c.start_s, c.start, c.end_s, c.end, c.depth_m);
+            ErrorObservation {
+                time_s: 0.5 * (c.start_s + c.end_s),
+                position: {
+                    let (north_m, east_m) = crate::geo::ned_between(c.start, c.end);
+                    offset_ned(c.start, 0.5 * north_m, 0.5 * east_m)
+                },
+                error: Current {
+                    east_mps: c.observed.east_mps - f.east_mps,
+                    north_mps: c.observed.north_mps - f.north_mps,
+                },
+            }
+        })
+        .collect()
+}
+
 /// Flies the members of an ensemble from the model's last fix and returns each with its draw.
 pub fn fly_members(
     inputs: &EnsembleInputs<'_>,
@@ -246,10 +278,14 @@ pub fn fly_members(
         time_s: config.current_time_h * 3600.0,
     };
     error.check()?;
-    let offset_sigma_mps = if config.current_sigma_mps.is_some() {
-        0.0
-    } else {
-        prepared.fit.mean_sigma_mps
+    // What the last cycles measured conditions the members' errors (`ConditionedCurrents`):
+    // a bias of the field's (the model's prior spread of its mean error) and the correlated
+    // error, each measurement good to the model's cycle noise.
+    let observations = measured_errors(model, f.currents);
+    let measured = Measurements {
+        observations: &observations,
+        noise_mps: model.priors.current.noise_mps,
+        bias_sigma_mps: model.priors.current.mean_sigma_mps,
     };
     let terms = prepared
         .buoyancy
@@ -265,7 +301,9 @@ pub fn fly_members(
         current_length_km: config.current_length_km,
         current_time_h: config.current_time_h,
         current_sigma_source: source.to_string(),
-        current_offset_sigma_mps: offset_sigma_mps,
+        current_bias_sigma_mps: measured.bias_sigma_mps,
+        current_measurements: observations.len(),
+        current_measurement_noise_mps: measured.noise_mps,
         factor: prepared.factor,
         factor_sigma,
         trim_sigma_cc,
@@ -293,10 +331,7 @@ pub fn fly_members(
             energy_used_j: (prepared.start_state.glider.energy.total_j()
                 + prepared.used_sigma_j * z())
             .clamp(0.0, capacity_j),
-            current_offset: Current {
-                east_mps: offset_sigma_mps * z(),
-                north_mps: offset_sigma_mps * z(),
-            },
+            bias_draw: [z(), z()],
             surface_time_offset_s: config.surface_time_sigma_s * z(),
             gps_offset_m: [config.gps_sigma_m * z(), config.gps_sigma_m * z()],
             dataset: k % datasets.len(),
@@ -324,12 +359,25 @@ pub fn fly_members(
             draw.gps_offset_m[1],
         );
         start.glider.energy.prior_j += draw.energy_used_j - start.glider.energy.total_j();
-        let corrected = CurrentWithOffset {
-            field: datasets[draw.dataset],
-            offset: prepared.correction + draw.current_offset,
-        };
-        let currents =
-            PerturbedCurrents::new(&corrected, error, draw.current_seed, start.glider.position);
+        // The errors the cycles measured hold near where they were measured; what they put
+        // down to the field's bias holds everywhere, and the rest fades, as the error model's
+        // correlation does, into the member's own error. (The deterministic forecast's mean
+        // correction is not added: the measurements carry it.)
+        let noise_draws: Vec<[f64; 2]> = observations
+            .iter()
+            .map(|_| [normal(&mut rng), normal(&mut rng)])
+            .collect();
+        let currents = ConditionedCurrents::new(
+            datasets[draw.dataset],
+            error,
+            draw.current_seed,
+            start.glider.position,
+            &measured,
+            &MemberDraws {
+                bias: draw.bias_draw,
+                noise: &noise_draws,
+            },
+        );
         let env = Environment::new(&currents, f.bathymetry)
             .with_density(inputs.density.unwrap_or(prepared.density));
         let mut kernel = TemplateCycles::new();

@@ -31,6 +31,81 @@ pub struct RecoveryPoint {
     pub validation_distance_m: f64,
 }
 
+/// A recovery point as a pilot names it: the launch, a waypoint of the plan, or a harbour.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum RecoverySpec {
+    /// Where the plan starts (1 km validation distance).
+    Launch,
+    /// A waypoint of the plan, by name, with its own validation distance.
+    Waypoint(String),
+    /// A place of its own.
+    Harbour(Harbour),
+}
+
+/// A safe harbour (or a ship's station) to recover the glider at.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Harbour {
+    pub name: String,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// Within this distance the glider counts as there, m (default 1000).
+    #[serde(default = "Harbour::default_distance_m")]
+    pub validation_distance_m: f64,
+}
+
+impl Harbour {
+    fn default_distance_m() -> f64 {
+        1000.0
+    }
+}
+
+impl RecoverySpec {
+    /// The point this names on `plan`, or what is wrong with it.
+    pub fn resolve(&self, plan: &ResolvedPlan) -> Result<RecoveryPoint, String> {
+        let point = |name: &str, p: GeoPoint, r: f64| RecoveryPoint {
+            name: name.to_string(),
+            lat_deg: p.lat_deg,
+            lon_deg: p.lon_deg,
+            validation_distance_m: r,
+        };
+        match self {
+            RecoverySpec::Launch => Ok(point("launch", plan.start, 1000.0)),
+            RecoverySpec::Waypoint(name) => {
+                let i = plan
+                    .waypoint_names
+                    .iter()
+                    .position(|n| n == name)
+                    .ok_or_else(|| {
+                        format!(
+                            "recovery waypoint `{name}` is not in the plan (its waypoints: {})",
+                            plan.waypoint_names.join(", ")
+                        )
+                    })?;
+                let (p, r) = plan.waypoints[i];
+                Ok(point(name, p, r))
+            }
+            RecoverySpec::Harbour(h) => {
+                let p = GeoPoint::new(h.lat_deg, h.lon_deg);
+                if !p.is_valid() {
+                    return Err(format!(
+                        "recovery harbour `{}`: ({}, {}) is not a latitude and longitude",
+                        h.name, h.lat_deg, h.lon_deg
+                    ));
+                }
+                if !(h.validation_distance_m.is_finite() && h.validation_distance_m > 0.0) {
+                    return Err(format!(
+                        "recovery harbour `{}`: the validation distance must be positive, got {} m",
+                        h.name, h.validation_distance_m
+                    ));
+                }
+                Ok(point(&h.name, p, h.validation_distance_m))
+            }
+        }
+    }
+}
+
 /// Where one member stands: when it can last turn back, and to where.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MemberNoReturn {
@@ -42,6 +117,9 @@ pub struct MemberNoReturn {
     pub recovery: Option<usize>,
     /// Even the last surfacing of the forecast can turn back: the point lies beyond it.
     pub beyond_forecast: bool,
+    /// This surfacing is the member's last chance (or it has none): one more cycle away and
+    /// it no longer gets back.
+    pub turn_back_now: bool,
 }
 
 /// The point of no return at P90.
@@ -59,6 +137,14 @@ pub struct PointOfNoReturn {
     /// The fraction of members still able to return at the end of their forecast (the point
     /// is beyond the mission for them).
     pub never_past: f64,
+    /// The fraction of members for which this surfacing is the last chance to turn back (or
+    /// that cannot return at all).
+    pub turn_back_now: f64,
+    /// The next cycle would take the glider past the point at P90: more than one member in ten
+    /// must turn back now.
+    pub next_cycle_crosses: bool,
+    /// What the pilot is told when the next cycle crosses the point.
+    pub warning: Option<crate::supervision::Warning>,
 }
 
 /// One surfacing of a member's track: time, position, energy used, segment, dives.
@@ -169,6 +255,7 @@ pub(super) fn member_no_return(
             dive: None,
             recovery: None,
             beyond_forecast: false,
+            turn_back_now: true,
         };
     };
     // The last index that returns: `lo` does, everything after `hi` does not (or is untried).
@@ -190,6 +277,7 @@ pub(super) fn member_no_return(
         dive: Some(track[lo].4),
         recovery: Some(lo_to),
         beyond_forecast: lo == track.len() - 1,
+        turn_back_now: lo == 0 && track.len() > 1,
     }
 }
 
@@ -208,13 +296,38 @@ pub fn at_p90(
     times.sort_by(|a, b| a.total_cmp(b));
     let p10 = crate::stats::quantile_sorted(&times, 0.1);
     let time_s = p10.is_finite().then_some(p10);
+    let share = |f: fn(&MemberNoReturn) -> bool| points.iter().filter(|p| f(p)).count() as f64 / n;
+    let can_return_now = share(|p| p.last_s.is_some());
+    let turn_back_now = share(|p| p.turn_back_now);
+    // At P90: more than one member in ten past its point after one more cycle.
+    let next_cycle_crosses = turn_back_now > 0.1;
+    let names: Vec<&str> = recovery.iter().map(|r| r.name.as_str()).collect();
+    let warning = next_cycle_crosses.then(|| crate::supervision::Warning {
+        code: "point_of_no_return".into(),
+        message: if can_return_now < 0.9 {
+            format!(
+                "{:.0} % of the ensemble cannot reach {} with {critical_percent:.0} % battery even turning back now",
+                100.0 * (1.0 - can_return_now),
+                names.join(" or ")
+            )
+        } else {
+            format!(
+                "the next cycle crosses the point of no return: after it, {:.0} % of the ensemble no longer reaches {} with {critical_percent:.0} % battery; turn back at this surfacing to keep nine chances in ten",
+                100.0 * turn_back_now,
+                names.join(" or ")
+            )
+        },
+    });
     PointOfNoReturn {
         recovery_points: recovery.to_vec(),
         critical_percent,
         time_s,
         time: time_s.map(crate::time::rfc3339),
-        can_return_now: points.iter().filter(|p| p.last_s.is_some()).count() as f64 / n,
-        never_past: points.iter().filter(|p| p.beyond_forecast).count() as f64 / n,
+        can_return_now,
+        never_past: share(|p| p.beyond_forecast),
+        turn_back_now,
+        next_cycle_crosses,
+        warning,
     }
 }
 
@@ -240,6 +353,8 @@ mod tests {
         priors.consumption.factor_sigma = 0.0;
         priors.consumption.initial_charge_sigma_percent = 0.0;
         priors.buoyancy.trim_sigma_cc = 0.0;
+        // No bias of the field either: the members fly the field itself.
+        priors.current.mean_sigma_mps = 1e-12;
         let mut model = ModelState::new(priors);
         model.assimilate(&resolved, &Fix::launch(&resolved));
         let home = [RecoveryPoint {
@@ -308,5 +423,17 @@ mod tests {
         );
         assert_eq!(p.time_s, found.last_s);
         assert_eq!((p.can_return_now, p.never_past), (1.0, 0.0));
+        // From the start, home is several cycles off: no warning yet.
+        assert!(!p.next_cycle_crosses && p.warning.is_none(), "{p:?}");
+        // At the member's own last chance, every member must turn back.
+        let last_chance = MemberNoReturn {
+            turn_back_now: true,
+            ..found
+        };
+        let p = at_p90(&[last_chance; 3], &home, 15.0);
+        assert!(p.next_cycle_crosses);
+        let w = p.warning.unwrap();
+        assert_eq!(w.code, "point_of_no_return");
+        assert!(w.message.contains("Nice"), "{}", w.message);
     }
 }

@@ -20,6 +20,9 @@ use super::{Current, CurrentField};
 use crate::geo::{GeoPoint, LocalFrame};
 use std::sync::OnceLock;
 
+mod conditioned;
+pub use conditioned::{ConditionedCurrents, ErrorObservation, Measurements, MemberDraws};
+
 /// How wrong a current field is taken to be.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CurrentError {
@@ -111,6 +114,29 @@ fn smoothstep(f: f64) -> f64 {
     f * f * (3.0 - 2.0 * f)
 }
 
+/// The correlation of value noise between two lattice cells with their blend weights (see
+/// [`PerturbedCurrents::correlation`]).
+pub(crate) fn cells_correlation(a: Cell, b: Cell) -> f64 {
+    let ((ia, wa), (ib, wb)) = (a, b);
+    let mut rho = 1.0;
+    for d in 0..3 {
+        let mut shared = 0.0;
+        for (u, &x) in wa[d].iter().enumerate() {
+            for (v, &y) in wb[d].iter().enumerate() {
+                if ia[d] + u as i64 == ib[d] + v as i64 {
+                    shared += x * y;
+                }
+            }
+        }
+        let norm = |w: [f64; 2]| (w[0] * w[0] + w[1] * w[1]).sqrt();
+        rho *= shared / (norm(wa[d]) * norm(wb[d]));
+    }
+    rho
+}
+
+/// A lattice cell (east, north, time indices) and its corners' blend weights.
+pub(crate) type Cell = ([i64; 3], [[f64; 2]; 3]);
+
 /// A current field with a member's correlated error added.
 pub struct PerturbedCurrents<'a> {
     pub field: &'a dyn CurrentField,
@@ -136,8 +162,9 @@ impl<'a> PerturbedCurrents<'a> {
         }
     }
 
-    /// The error alone at a place and time, m/s.
-    pub fn error_at(&self, time_s: f64, position: GeoPoint) -> Current {
+    /// The lattice cell of a place and time (east, north, time) and the blend weights of its
+    /// two corners in each; `None` for a place or time that is not finite.
+    pub(crate) fn cell(&self, time_s: f64, position: GeoPoint) -> Option<Cell> {
         let (n, e) = self.frame.to_ned(position);
         let (x, y, t) = (
             e / self.error.length_m,
@@ -145,13 +172,35 @@ impl<'a> PerturbedCurrents<'a> {
             time_s / self.error.time_s,
         );
         if !(x.is_finite() && y.is_finite() && t.is_finite()) {
-            return Current::ZERO;
+            return None;
         }
         let (i, j, k) = (x.floor(), y.floor(), t.floor());
-        let (wx, wy, wt) = (smoothstep(x - i), smoothstep(y - j), smoothstep(t - k));
-        let (i, j, k) = (i as i64, j as i64, k as i64);
-        let weights = |w: f64| [1.0 - w, w];
-        let (ax, ay, at) = (weights(wx), weights(wy), weights(wt));
+        let w = |f: f64| {
+            let s = smoothstep(f);
+            [1.0 - s, s]
+        };
+        Some((
+            [i as i64, j as i64, k as i64],
+            [w(x - i), w(y - j), w(t - k)],
+        ))
+    }
+
+    /// The correlation of the error between two places and times: the blends share lattice
+    /// values only where their cells touch, so it is the product over east, north and time of
+    /// the shared corners' weight products, over the two blends' norms. 1 at zero lag, 0 one
+    /// lattice spacing (or more) apart.
+    pub fn correlation(&self, a: (f64, GeoPoint), b: (f64, GeoPoint)) -> f64 {
+        match (self.cell(a.0, a.1), self.cell(b.0, b.1)) {
+            (Some(a), Some(b)) => cells_correlation(a, b),
+            _ => 0.0,
+        }
+    }
+
+    /// The error alone at a place and time, m/s.
+    pub fn error_at(&self, time_s: f64, position: GeoPoint) -> Current {
+        let Some(([i, j, k], [ax, ay, at])) = self.cell(time_s, position) else {
+            return Current::ZERO;
+        };
         let mut sum = [0.0; 2];
         for (di, &a) in ax.iter().enumerate() {
             for (dj, &b) in ay.iter().enumerate() {
@@ -188,13 +237,10 @@ impl CurrentField for PerturbedCurrents<'_> {
         position: GeoPoint,
         weights: &crate::env::DepthWeights<'_>,
     ) -> Current {
-        let c = self.field.depth_mean_current(time_s, position, weights);
-        let d = self.error_at(time_s, position);
-        let total: f64 = weights.weights.iter().sum();
-        Current {
-            east_mps: c.east_mps + total * d.east_mps,
-            north_mps: c.north_mps + total * d.north_mps,
-        }
+        weights.plus_uniform(
+            self.field.depth_mean_current(time_s, position, weights),
+            self.error_at(time_s, position),
+        )
     }
 
     fn describe(&self) -> String {
@@ -288,6 +334,38 @@ mod tests {
         assert!(corr(0.0, 3_600.0) > 0.9, "{}", corr(0.0, 3_600.0));
         assert!(corr(60_000.0, 0.0).abs() < 0.1, "{}", corr(60_000.0, 0.0));
         assert!(corr(0.0, 5.0 * 86_400.0).abs() < 0.1);
+    }
+
+    #[test]
+    fn the_correlation_is_the_members_own() {
+        // The exact correlation against the one measured over many members.
+        let water = still_water();
+        let a = (1e5, crate::geo::offset_ned(ORIGIN, 4_000.0, -3_000.0));
+        for (dn_m, dt_s) in [
+            (0.0, 0.0),
+            (6_000.0, 0.0),
+            (0.0, 30_000.0),
+            (9_000.0, 20_000.0),
+        ] {
+            let b = (a.0 + dt_s, crate::geo::offset_ned(a.1, dn_m, 0.0));
+            let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+            for m in 0..20_000 {
+                let p = PerturbedCurrents::new(&water, ERROR, m, ORIGIN);
+                let (x, y) = (p.error_at(a.0, a.1).east_mps, p.error_at(b.0, b.1).east_mps);
+                sab += x * y;
+                saa += x * x;
+                sbb += y * y;
+            }
+            let measured = sab / (saa * sbb).sqrt();
+            let exact = PerturbedCurrents::new(&water, ERROR, 0, ORIGIN).correlation(a, b);
+            assert!(
+                (measured - exact).abs() < 0.03,
+                "{dn_m} m, {dt_s} s: {measured} against {exact}"
+            );
+        }
+        let p = PerturbedCurrents::new(&water, ERROR, 0, ORIGIN);
+        assert_eq!(p.correlation(a, (a.0 + 2.0 * ERROR.time_s, a.1)), 0.0);
+        assert_eq!(p.correlation(a, (f64::NAN, a.1)), 0.0);
     }
 
     #[test]
