@@ -349,7 +349,9 @@ fn ensemble_coverage(m: &RealMission, vehicle: &SeaExplorer) -> (usize, usize, u
             &glidepath::mission::guidance::BearingWithCompensation,
         )
         .unwrap();
-        let t = e.end.time_s;
+        // The plan's end as the real one is timed: the arrival at the surface inside the last
+        // waypoint's circle (the mission's end time also holds the surface time after it).
+        let t = e.waypoints.last().unwrap().arrival_s.unwrap();
         let b = e.end.energy_left_percent;
         assert!(t.p10 <= t.p50 && t.p50 <= t.p90 && b.p10 <= b.p50 && b.p50 <= b.p90);
         ends += 1;

@@ -320,6 +320,39 @@ impl CurrentFit {
     }
 }
 
+/// A field plus the tides a fit found, at every place the same: what the members of an
+/// ensemble fly before their error is added.
+pub struct WithFittedTide<'a> {
+    pub field: &'a dyn CurrentField,
+    pub fit: &'a CurrentFit,
+}
+
+impl CurrentField for WithFittedTide<'_> {
+    fn current_at(&self, time_s: f64, depth_m: f64, position: GeoPoint) -> Current {
+        self.field.current_at(time_s, depth_m, position) + self.fit.tide_over(time_s, time_s)
+    }
+
+    fn depth_levels_m(&self) -> &[f64] {
+        self.field.depth_levels_m()
+    }
+
+    fn depth_mean_current(
+        &self,
+        time_s: f64,
+        position: GeoPoint,
+        weights: &crate::env::DepthWeights<'_>,
+    ) -> Current {
+        weights.plus_uniform(
+            self.field.depth_mean_current(time_s, position, weights),
+            self.fit.tide_over(time_s, time_s),
+        )
+    }
+
+    fn describe(&self) -> String {
+        format!("{} with the fitted tides", self.field.describe())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

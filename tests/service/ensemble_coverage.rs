@@ -99,8 +99,10 @@ async fn truths_replayed_mid_mission_fall_inside_p10_p90_four_times_in_five() {
         consumption_factor_sigma: error.factor_sigma,
         initial_charge_sigma_percent: error.charge_sigma_percent,
         trim_sigma_cc: error.trim_sigma_cc,
-        // The stated error has no bias over the area: the field is right on average.
+        // The stated error has no bias over the area (the field is right on average) and no
+        // tide.
         current_mean_sigma_mps: 0.005,
+        tide_sigma_mps: 0.005,
         ..test_config(&db)
     };
     let s = TestServer::start_with(config).await;

@@ -41,6 +41,7 @@ use crate::env::{Current, CurrentField, Environment};
 use crate::geo::offset_ned;
 use crate::mission::guidance::Guidance;
 use crate::mission::{MissionResult, MissionState, ResolvedPlan, TemplateCycles};
+use crate::supervision::current::WithFittedTide;
 use crate::vehicle::calibrated::AsObserved;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -165,6 +166,9 @@ pub struct EnsembleSpreads {
     pub current_measurements: usize,
     #[serde(default)]
     pub current_measurement_noise_mps: f64,
+    /// The members fly the tide the model fitted (after its first cycle).
+    #[serde(default)]
+    pub fitted_tide: bool,
     pub factor: f64,
     pub factor_sigma: f64,
     pub trim_sigma_cc: f64,
@@ -207,13 +211,14 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
-/// The scatter of the model's cycle currents about the corrected field, m/s per component, if
-/// it has seen enough cycles to say.
+/// The scatter of the model's cycle currents about the corrected field (its mean correction
+/// and fitted tides), m/s per component, if it has seen enough cycles to say.
 fn residual_scatter_mps(
     model: &ModelState,
     currents: &dyn CurrentField,
-    correction: Current,
+    fit: &crate::supervision::CurrentFit,
 ) -> Option<f64> {
+    let correction = fit.mean_residual;
     let cycles = &model.currents.cycles;
     if cycles.len() < 3 {
         return None;
@@ -221,7 +226,8 @@ fn residual_scatter_mps(
     let sum: f64 = cycles
         .iter()
         .map(|c| {
-            let f = field_mean_over_cycle(currents, c.start_s, c.start, c.end_s, c.end, c.depth_m);
+            let f = field_mean_over_cycle(currents, c.start_s, c.start, c.end_s, c.end, c.depth_m)
+                + fit.tide_over(c.start_s, c.end_s);
             let de = c.observed.east_mps - f.east_mps - correction.east_mps;
             let dn = c.observed.north_mps - f.north_mps - correction.north_mps;
             de * de + dn * dn
@@ -230,15 +236,21 @@ fn residual_scatter_mps(
     Some((sum / (2.0 * cycles.len() as f64)).sqrt())
 }
 
-/// The errors of the field the model's last 16 cycles measured (observed current minus the
-/// field's mean over the cycle).
-fn measured_errors(model: &ModelState, currents: &dyn CurrentField) -> Vec<ErrorObservation> {
+/// The errors of the field the model's last 16 cycles measured: observed current minus the
+/// field's mean over the cycle and minus `tide`, the tide the model fitted (the members fly
+/// the tide itself; left in, its phase at the last cycles would be carried forward).
+fn measured_errors(
+    model: &ModelState,
+    currents: &dyn CurrentField,
+    tide: Option<&crate::supervision::CurrentFit>,
+) -> Vec<ErrorObservation> {
     const MOST: usize = 16;
     let cycles = &model.currents.cycles;
     cycles[cycles.len().saturating_sub(MOST)..]
         .iter()
         .map(|c| {
-            let f = field_mean_over_cycle(currents, c.start_s, c.start, c.end_s, c.end, c.depth_m);
+            let f = field_mean_over_cycle(currents, c.start_s, c.start, c.end_s, c.end, c.depth_m)
+                + tide.map_or(Current::ZERO, |t| t.tide_over(c.start_s, c.end_s));
             ErrorObservation {
                 time_s: 0.5 * (c.start_s + c.end_s),
                 position: {
@@ -267,7 +279,7 @@ pub fn fly_members(
     let capacity_j = prepared.plan.battery_energy_j;
     let (sigma_mps, source) = match config.current_sigma_mps {
         Some(s) => (s, "configured"),
-        None => match residual_scatter_mps(model, f.currents, prepared.correction) {
+        None => match residual_scatter_mps(model, f.currents, &prepared.fit) {
             Some(s) => (s, "residuals"),
             None => (model.priors.current.noise_mps, "prior"),
         },
@@ -281,7 +293,10 @@ pub fn fly_members(
     // What the last cycles measured conditions the members' errors (`ConditionedCurrents`):
     // a bias of the field's (the model's prior spread of its mean error) and the correlated
     // error, each measurement good to the model's cycle noise.
-    let observations = measured_errors(model, f.currents);
+    // The tides the model fitted (its posterior mean, none before a cycle): the members fly
+    // them, and the measurements are taken without them.
+    let tide = (prepared.fit.cycles > 0).then_some(&prepared.fit);
+    let observations = measured_errors(model, f.currents, tide);
     let measured = Measurements {
         observations: &observations,
         noise_mps: model.priors.current.noise_mps,
@@ -304,6 +319,7 @@ pub fn fly_members(
         current_bias_sigma_mps: measured.bias_sigma_mps,
         current_measurements: observations.len(),
         current_measurement_noise_mps: measured.noise_mps,
+        fitted_tide: tide.is_some(),
         factor: prepared.factor,
         factor_sigma,
         trim_sigma_cc,
@@ -367,8 +383,15 @@ pub fn fly_members(
             .iter()
             .map(|_| [normal(&mut rng), normal(&mut rng)])
             .collect();
+        let tidal = tide.map(|fit| WithFittedTide {
+            field: datasets[draw.dataset],
+            fit,
+        });
         let currents = ConditionedCurrents::new(
-            datasets[draw.dataset],
+            match &tidal {
+                Some(t) => t,
+                None => datasets[draw.dataset],
+            },
             error,
             draw.current_seed,
             start.glider.position,

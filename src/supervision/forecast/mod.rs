@@ -65,6 +65,7 @@ pub fn forecast_guided(
         buoyancy,
         glides,
         density,
+        fit: _,
         correction,
         next_cycle,
         speed_through_water_mps,

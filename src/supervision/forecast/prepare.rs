@@ -26,6 +26,8 @@ pub(crate) struct Prepared<'a> {
     pub buoyancy: Option<crate::supervision::trim::BuoyancyFit>,
     pub glides: Option<&'a crate::vehicle::telemetry::LoggedGlides>,
     pub density: &'a dyn WaterDensity,
+    /// The model's fit of the field's residual: its mean and tides.
+    pub fit: crate::supervision::CurrentFit,
     pub correction: Current,
     pub next_cycle: Option<CyclePrediction>,
     pub speed_through_water_mps: Option<f64>,
@@ -207,6 +209,7 @@ pub(crate) fn prepare<'a>(
         buoyancy,
         glides,
         density,
+        fit,
         correction,
         next_cycle,
         speed_through_water_mps,
