@@ -16,9 +16,9 @@ use glidepath::mission::{MissionResult, StopReason, scenarios};
 use glidepath::vehicle::seaexplorer::SeaExplorer;
 use serde_json::{Value, json};
 
-/// Cases replayed. With n cases a calibrated ensemble's coverage scatters by √(0.16 / n): 2 %
-/// at 400, so the ± 5 % window is 2.5 σ of that noise.
-const CASES: u64 = 400;
+/// Cases replayed. With n cases a calibrated ensemble's coverage scatters by √(0.16 / n):
+/// 1.4 % at 800, so the ± 5 % window is 3.5 σ of that noise.
+const CASES: u64 = 800;
 /// Cases replayed at once (the server's forecast pool has two slots).
 const WORKERS: u64 = 3;
 
@@ -99,8 +99,7 @@ async fn truths_replayed_mid_mission_fall_inside_p10_p90_four_times_in_five() {
         consumption_factor_sigma: error.factor_sigma,
         initial_charge_sigma_percent: error.charge_sigma_percent,
         trim_sigma_cc: error.trim_sigma_cc,
-        // The stated error has no bias over the area (the field is right on average) and no
-        // tide.
+        // The stated error has no bias over the area and no tide.
         current_mean_sigma_mps: 0.005,
         tide_sigma_mps: 0.005,
         ..test_config(&db)

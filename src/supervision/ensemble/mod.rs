@@ -300,7 +300,13 @@ pub fn fly_members(
     let measured = Measurements {
         observations: &observations,
         noise_mps: model.priors.current.noise_mps,
-        bias_sigma_mps: model.priors.current.mean_sigma_mps,
+        // A stated error is the whole error; otherwise the field may be biased by as much as
+        // the model's prior says.
+        bias_sigma_mps: if config.current_sigma_mps.is_some() {
+            0.0
+        } else {
+            model.priors.current.mean_sigma_mps
+        },
     };
     let terms = prepared
         .buoyancy
