@@ -2316,6 +2316,9 @@ components:
         factor_sigma:
           type: number
           format: double
+        fitted_tide:
+          type: boolean
+          description: The members fly the tide the model fitted (after its first cycle).
         gps_sigma_m:
           type: number
           format: double
