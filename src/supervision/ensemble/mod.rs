@@ -3,11 +3,11 @@
 //!
 //! Every member starts from the forecast's own state ([`super::forecast`]) and perturbs, seeded
 //! and deterministic:
-//! - **the currents:** a uniform offset drawn from the spread of the model's mean correction,
-//!   plus a correlated error in space and time ([`PerturbedCurrents`]) whose σ is the scatter
-//!   of the model's residuals (the observed cycle currents against the corrected field) or a
-//!   configured error; with several datasets, member `k` flies dataset `k mod n` (a
-//!   multi-model ensemble);
+//! - **the currents:** the field's bias and a correlated error in space and time, conditioned
+//!   on what the model's cycles measured ([`ConditionedCurrents`]); σ is stated, or the
+//!   scatter of the cycles' residuals about the model's fit, or its prior; the members fly the
+//!   fitted tide; with several datasets, member `k` flies dataset `k mod n` (a multi-model
+//!   ensemble);
 //! - **the consumption factor**, from its posterior (mean and σ), and the energy used so far,
 //!   from the battery's own uncertainty;
 //! - **the trim**, from the buoyancy fit's σ (or the prior's before any logged dive);
@@ -211,46 +211,38 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
-/// The scatter of the model's cycle currents about the corrected field (its mean correction
-/// and fitted tides), m/s per component, if it has seen enough cycles to say.
-fn residual_scatter_mps(
+/// The scatter of the cycles' measured errors about the model's mean correction, m/s per
+/// component, if it has seen enough cycles to say.
+fn residual_scatter_mps(errors: &[ErrorObservation], correction: Current) -> Option<f64> {
+    if errors.len() < 3 {
+        return None;
+    }
+    let sum: f64 = errors
+        .iter()
+        .map(|o| {
+            let de = o.error.east_mps - correction.east_mps;
+            let dn = o.error.north_mps - correction.north_mps;
+            de * de + dn * dn
+        })
+        .sum();
+    Some((sum / (2.0 * errors.len() as f64)).sqrt())
+}
+
+/// The errors of the field each of the model's cycles measured: observed current minus the
+/// field's mean over the cycle and minus the tide the model fitted (the members fly the tide
+/// itself; left in, its phase at the last cycles would be carried forward).
+fn measured_errors(
     model: &ModelState,
     currents: &dyn CurrentField,
     fit: &crate::supervision::CurrentFit,
-) -> Option<f64> {
-    let correction = fit.mean_residual;
-    let cycles = &model.currents.cycles;
-    if cycles.len() < 3 {
-        return None;
-    }
-    let sum: f64 = cycles
+) -> Vec<ErrorObservation> {
+    model
+        .currents
+        .cycles
         .iter()
         .map(|c| {
             let f = field_mean_over_cycle(currents, c.start_s, c.start, c.end_s, c.end, c.depth_m)
                 + fit.tide_over(c.start_s, c.end_s);
-            let de = c.observed.east_mps - f.east_mps - correction.east_mps;
-            let dn = c.observed.north_mps - f.north_mps - correction.north_mps;
-            de * de + dn * dn
-        })
-        .sum();
-    Some((sum / (2.0 * cycles.len() as f64)).sqrt())
-}
-
-/// The errors of the field the model's last 16 cycles measured: observed current minus the
-/// field's mean over the cycle and minus `tide`, the tide the model fitted (the members fly
-/// the tide itself; left in, its phase at the last cycles would be carried forward).
-fn measured_errors(
-    model: &ModelState,
-    currents: &dyn CurrentField,
-    tide: Option<&crate::supervision::CurrentFit>,
-) -> Vec<ErrorObservation> {
-    const MOST: usize = 16;
-    let cycles = &model.currents.cycles;
-    cycles[cycles.len().saturating_sub(MOST)..]
-        .iter()
-        .map(|c| {
-            let f = field_mean_over_cycle(currents, c.start_s, c.start, c.end_s, c.end, c.depth_m)
-                + tide.map_or(Current::ZERO, |t| t.tide_over(c.start_s, c.end_s));
             ErrorObservation {
                 time_s: 0.5 * (c.start_s + c.end_s),
                 position: {
@@ -277,9 +269,12 @@ pub fn fly_members(
     let f = &inputs.forecast;
     let prepared = prepare(f, model, guidance)?;
     let capacity_j = prepared.plan.battery_energy_j;
+    // The errors every cycle measured, once: their scatter may set σ, and the last 16
+    // condition the members.
+    let errors = measured_errors(model, f.currents, &prepared.fit);
     let (sigma_mps, source) = match config.current_sigma_mps {
         Some(s) => (s, "configured"),
-        None => match residual_scatter_mps(model, f.currents, &prepared.fit) {
+        None => match residual_scatter_mps(&errors, prepared.fit.mean_residual) {
             Some(s) => (s, "residuals"),
             None => (model.priors.current.noise_mps, "prior"),
         },
@@ -290,15 +285,14 @@ pub fn fly_members(
         time_s: config.current_time_h * 3600.0,
     };
     error.check()?;
-    // What the last cycles measured conditions the members' errors (`ConditionedCurrents`):
+    // What the last 16 cycles measured conditions the members' errors (`ConditionedCurrents`):
     // a bias of the field's (the model's prior spread of its mean error) and the correlated
-    // error, each measurement good to the model's cycle noise.
-    // The tides the model fitted (its posterior mean, none before a cycle): the members fly
-    // them, and the measurements are taken without them.
+    // error, each measurement good to the model's cycle noise. The members fly the tides the
+    // model fitted (none before a cycle it still weighs).
     let tide = (prepared.fit.cycles > 0).then_some(&prepared.fit);
-    let observations = measured_errors(model, f.currents, tide);
+    let observations = &errors[errors.len().saturating_sub(16)..];
     let measured = Measurements {
-        observations: &observations,
+        observations,
         noise_mps: model.priors.current.noise_mps,
         // A stated error is the whole error; otherwise the field may be biased by as much as
         // the model's prior says.
