@@ -1,9 +1,13 @@
 //! `glidepath data fetch` against an HTTP server on loopback started by the test: a fresh
-//! download, an interrupted one resumed with a Range request, the cache keyed by URL, errors.
+//! download, an interrupted one resumed with a Range request, the cache keyed by URL, errors,
+//! and logins: from the environment, a netrc file or the URL, refused without them, kept off
+//! another host after a redirect, and never shown or stored.
 
+mod common;
+
+use common::http::{Reply, basic, fetch_in, files_holding};
 use std::io::{BufRead, BufReader, Write};
 use std::net::TcpListener;
-use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -77,18 +81,11 @@ fn serve(
     (format!("http://{addr}/data.nc"), ranges, count)
 }
 
+/// `glidepath data fetch ARGS` with no credentials anywhere (an empty home, none in the
+/// environment).
 fn fetch(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_glidepath"))
-        .arg("data")
-        .arg("fetch")
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let home = tempfile::tempdir().unwrap();
+    fetch_in(home.path(), &[], args)
 }
 
 fn sha256_hex(bytes: &[u8]) -> String {
@@ -183,4 +180,273 @@ fn bad_urls_and_missing_files_are_errors() {
     assert!(!ok && err.contains("404"), "{err}");
     let (ok, _, err) = fetch(&["ftp://example.invalid/x.nc"]);
     assert!(!ok && err.contains("http"), "{err}");
+}
+
+const USER: &str = "alice";
+/// A password unlikely to appear by chance in any output.
+const PASSWORD: &str = "pw-Qz81-w4lrus";
+const TOKEN: &str = "tok-Vv93-narwhal";
+
+/// Serves `body()` at /data.nc to requests with alice's login (Basic) or the token (Bearer),
+/// 401 to others.
+fn serve_with_login() -> common::http::Server {
+    common::http::serve("127.0.0.1", |r| {
+        let auth = r.header("authorization").unwrap_or("");
+        if auth != basic(USER, PASSWORD) && auth != format!("Bearer {TOKEN}") {
+            return Reply::unauthorized();
+        }
+        match r.path() {
+            "/data.nc" => Reply::ok(body()),
+            _ => Reply::status(404),
+        }
+    })
+}
+
+/// Asserts that no secret is in the outputs or under `dir` (names and contents).
+fn assert_secret_kept(outputs: &[&str], dir: &std::path::Path) {
+    for o in outputs {
+        assert!(!o.contains(PASSWORD) && !o.contains(TOKEN), "{o}");
+    }
+    for secret in [PASSWORD, TOKEN] {
+        assert_eq!(files_holding(dir, secret), Vec::<String>::new());
+    }
+}
+
+#[test]
+fn a_server_wanting_a_login_gets_it_from_the_environment_netrc_or_url() {
+    assert!(
+        !body()
+            .windows(PASSWORD.len())
+            .any(|w| w == PASSWORD.as_bytes())
+    );
+    let server = serve_with_login();
+    let url = format!("{}/data.nc", server.base);
+    let home = tempfile::tempdir().unwrap();
+    let cache = home.path().join("cache");
+    let cache_s = cache.to_str().unwrap();
+
+    // Without credentials: refused, naming the host and where logins are read from.
+    let (ok, out, err) = fetch_in(home.path(), &[], &[&url, "--cache", cache_s]);
+    assert!(!ok, "{err}");
+    for needle in [
+        "127.0.0.1",
+        "401",
+        "no credentials were sent",
+        "GLIDEPATH_FETCH_USER",
+        "GLIDEPATH_FETCH_PASSWORD",
+        "GLIDEPATH_FETCH_TOKEN",
+        "COPERNICUSMARINE_SERVICE_USERNAME",
+        "~/.netrc",
+        "NETRC",
+    ] {
+        assert!(err.contains(needle), "no `{needle}` in: {err}");
+    }
+    assert!(out.is_empty());
+
+    // A wrong password is refused too, naming the login and its source but not the password.
+    let wrong = [
+        ("GLIDEPATH_FETCH_USER", USER),
+        ("GLIDEPATH_FETCH_PASSWORD", "not-it"),
+    ];
+    let (ok, _, err) = fetch_in(home.path(), &wrong, &[&url, "--cache", cache_s]);
+    assert!(
+        !ok && err.contains("\"alice\"") && err.contains("GLIDEPATH_FETCH_USER"),
+        "{err}"
+    );
+    assert!(!err.contains("not-it"), "{err}");
+
+    let env = [
+        ("GLIDEPATH_FETCH_USER", USER),
+        ("GLIDEPATH_FETCH_PASSWORD", PASSWORD),
+    ];
+    let (ok, out_env, err_env) = fetch_in(home.path(), &env, &[&url, "--cache", cache_s]);
+    assert!(ok, "{err_env}");
+    assert_eq!(std::fs::read(out_env.trim()).unwrap(), body());
+    assert!(err_env.contains("sending the login \"alice\""), "{err_env}");
+
+    let cmems = [
+        ("COPERNICUSMARINE_SERVICE_USERNAME", USER),
+        ("COPERNICUSMARINE_SERVICE_PASSWORD", PASSWORD),
+    ];
+    let (ok, _, err_cmems) = fetch_in(
+        home.path(),
+        &cmems,
+        &[&url, "--out", &format!("{cache_s}/cmems.nc")],
+    );
+    assert!(ok, "{err_cmems}");
+    let token = [("GLIDEPATH_FETCH_TOKEN", TOKEN)];
+    let (ok, _, err_token) = fetch_in(
+        home.path(),
+        &token,
+        &[&url, "--out", &format!("{cache_s}/token.nc")],
+    );
+    assert!(ok, "{err_token}");
+
+    // A netrc named by NETRC, with a default entry for other hosts and a macro in between.
+    let netrc = home.path().join("my-netrc");
+    std::fs::write(
+        &netrc,
+        format!(
+            "macdef init\n  machine 127.0.0.1 login mallory password nope\n\n\
+             machine 127.0.0.1\n  login {USER}\n  password {PASSWORD}\ndefault login x password y\n"
+        ),
+    )
+    .unwrap();
+    set_mode(&netrc, 0o600);
+    let netrc_s = netrc.to_str().unwrap();
+    let (ok, _, err_netrc) = fetch_in(
+        home.path(),
+        &[("NETRC", netrc_s)],
+        &[&url, "--out", &format!("{cache_s}/netrc.nc")],
+    );
+    assert!(ok, "{err_netrc}");
+    assert!(
+        err_netrc.contains("my-netrc") && !err_netrc.contains("warning"),
+        "{err_netrc}"
+    );
+
+    // ~/.netrc in HOME, readable by others: used, with a warning.
+    let dot = home.path().join(".netrc");
+    std::fs::write(
+        &dot,
+        format!("machine 127.0.0.1 login {USER} password {PASSWORD}\n"),
+    )
+    .unwrap();
+    set_mode(&dot, 0o644);
+    let (ok, _, err_home) = fetch_in(
+        home.path(),
+        &[],
+        &[&url, "--out", &format!("{cache_s}/home.nc")],
+    );
+    assert!(ok, "{err_home}");
+    assert!(
+        err_home.contains("warning") && err_home.contains("chmod 600"),
+        "{err_home}"
+    );
+    std::fs::remove_file(&dot).unwrap();
+
+    // In the URL: it wins over a wrong login in the environment, and stays out of the cache.
+    let in_url = url.replace("http://", &format!("http://{USER}:{PASSWORD}@"));
+    let (ok, out_url, err_url) = fetch_in(home.path(), &wrong, &[&in_url, "--cache", cache_s]);
+    assert!(ok, "{err_url}");
+    assert!(err_url.contains("from the URL"), "{err_url}");
+    assert_eq!(
+        out_url, out_env,
+        "the same data under a login is the same cache entry"
+    );
+
+    let logins = server
+        .requests()
+        .iter()
+        .filter(|r| r.header("authorization") == Some(&basic(USER, PASSWORD)))
+        .count();
+    assert_eq!(
+        logins, 4,
+        "environment, Copernicus names, NETRC, ~/.netrc; the URL's was cached"
+    );
+    assert_secret_kept(
+        &[
+            &out, &out_env, &err_env, &err_cmems, &err_token, &err_netrc, &err_home, &out_url,
+            &err_url,
+        ],
+        &cache,
+    );
+}
+
+#[test]
+fn a_refused_login_in_the_url_is_not_printed() {
+    let server = serve_with_login();
+    let home = tempfile::tempdir().unwrap();
+    let url = format!(
+        "http://{USER}:{PASSWORD}x@{}/data.nc",
+        server.base.trim_start_matches("http://")
+    );
+    let cache = home.path().join("cache");
+    let (ok, out, err) = fetch_in(
+        home.path(),
+        &[],
+        &[&url, "--cache", cache.to_str().unwrap()],
+    );
+    assert!(
+        !ok && err.contains("401") && err.contains("from the URL"),
+        "{err}"
+    );
+    assert_secret_kept(&[&out, &err], home.path());
+    // A URL that does not parse is not printed with its password either.
+    let (ok, _, err) = fetch_in(
+        home.path(),
+        &[],
+        &[&format!("http://{USER}:{PASSWORD}@[bad/x.nc")],
+    );
+    assert!(!ok, "{err}");
+    assert_secret_kept(&[&err], home.path());
+}
+
+#[test]
+fn a_redirect_to_another_host_does_not_carry_the_login() {
+    // `localhost` and `127.0.0.1` are other origins to the client, though the same machine.
+    let elsewhere = common::http::serve("localhost", |r| match r.path() {
+        "/data.nc" => Reply::ok(body()),
+        _ => Reply::status(404),
+    });
+    let target = format!("{}/data.nc", elsewhere.base);
+    let origin = common::http::serve("127.0.0.1", move |r| {
+        if r.header("authorization") != Some(&basic(USER, PASSWORD)) {
+            return Reply::unauthorized();
+        }
+        match r.path() {
+            "/away.nc" => Reply::redirect(&target),
+            "/here.nc" => Reply::redirect("/data.nc"),
+            "/data.nc" => Reply::ok(body()),
+            _ => Reply::status(404),
+        }
+    });
+    let home = tempfile::tempdir().unwrap();
+    let env = [
+        ("GLIDEPATH_FETCH_USER", USER),
+        ("GLIDEPATH_FETCH_PASSWORD", PASSWORD),
+    ];
+    let out = home.path().join("away.nc");
+    let (ok, _, err) = fetch_in(
+        home.path(),
+        &env,
+        &[
+            &format!("{}/away.nc", origin.base),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(ok, "{err}");
+    assert_eq!(std::fs::read(&out).unwrap(), body());
+    let there = elsewhere.requests();
+    assert_eq!(there.len(), 1, "{there:?}");
+    assert_eq!(there[0].header("authorization"), None, "{there:?}");
+    // On the same host the login follows the redirect: the server above refuses without it.
+    let out = home.path().join("here.nc");
+    let (ok, _, err) = fetch_in(
+        home.path(),
+        &env,
+        &[
+            &format!("{}/here.nc", origin.base),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(ok, "{err}");
+    let paths: Vec<String> = origin
+        .requests()
+        .iter()
+        .map(|r| r.path().to_string())
+        .collect();
+    assert_eq!(paths, ["/away.nc", "/here.nc", "/data.nc"]);
+}
+
+fn set_mode(path: &std::path::Path, mode: u32) {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(path, std::fs::Permissions::from_mode(mode)).unwrap();
+    }
+    #[cfg(not(unix))]
+    let _ = (path, mode);
 }

@@ -198,7 +198,7 @@ fn every_planning_example_in_the_readme_runs() {
     for mut args in examples {
         // Outputs go to a scratch directory, not into the checkout.
         for k in 1..args.len() {
-            if args[k - 1] == "--out" || args[k - 1] == "--out-dir" {
+            if args[k - 1] == "--out" || args[k - 1] == "--out-dir" || args[k - 1] == "--report" {
                 args[k] = dir.path().join(&args[k]).display().to_string();
             }
         }
@@ -219,6 +219,7 @@ fn every_planning_example_in_the_readme_runs() {
         "tour.msn",
         "route.toml",
         "fleet/glider-2.toml",
+        "planning.html",
     ] {
         assert!(dir.path().join(written).is_file(), "{written} not written");
     }

@@ -5,11 +5,13 @@ use super::*;
 pub(super) fn data(command: DataCommand) -> Result<()> {
     match command {
         DataCommand::Inspect { files, json } => {
-            use glidepath::env::netcdf::{Inspection, currents, inspect};
+            use glidepath::env::netcdf::{Inspection, inspect, product};
             let inspection = if files.len() == 1 {
                 inspect(&files[0])?
             } else {
-                Inspection::Currents(Box::new(currents::inspect_currents(&files, None, None)?))
+                Inspection::Currents(Box::new(product::inspect_current_files(
+                    &files, None, None,
+                )?))
             };
             if json {
                 println!("{}", serde_json::to_string_pretty(&inspection)?);
@@ -38,10 +40,33 @@ pub(super) fn data(command: DataCommand) -> Result<()> {
         }
         DataCommand::Fetch {
             url,
+            plan,
+            dataset,
+            protocol,
+            vars,
+            margin_deg,
+            days,
             out,
             cache,
             sha256,
-        } => fetch::fetch(&url, out.as_deref(), cache.as_deref(), sha256.as_deref()),
+        } => {
+            let save = fetch::Save { out, cache, sha256 };
+            match (url, plan, dataset) {
+                (Some(url), None, None) => fetch::fetch(&url, &save),
+                (None, Some(plan), Some(dataset)) => subset::fetch_subset(
+                    &subset::SubsetArgs {
+                        plan,
+                        dataset,
+                        protocol,
+                        vars,
+                        margin_deg,
+                        days,
+                    },
+                    &save,
+                ),
+                _ => bail!("give a URL, or --plan PLAN with --dataset URL"),
+            }
+        }
     }
 }
 
@@ -83,13 +108,26 @@ pub(super) fn inspection_text(i: &glidepath::env::netcdf::Inspection) -> String 
                 format!("{} ({})", r.north.name, r.north.found_by),
             ));
             rows.push(("dimensions".into(), r.dimensions.join(", ")));
+            rows.push(("grid".into(), r.grid_type.clone()));
+            rows.push(("staggering".into(), r.staggering.clone()));
+            if let Some(c) = &r.coordinates {
+                rows.push(("positions".into(), c.clone()));
+            }
+            if let Some(c) = &r.coordinate_check {
+                rows.push(("positions check".into(), c.clone()));
+            }
             rows.push((
                 "longitude".into(),
                 format!(
-                    "{:.4}..{:.4} °E, {} values, step {}{}",
+                    "{:.4}..{:.4} °E, {} {}, step {}{}",
                     r.extent.lon_west_deg,
                     r.extent.lon_east_deg,
                     r.lon_count,
+                    if r.grid_type.starts_with("curvilinear") {
+                        "columns (i)"
+                    } else {
+                        "values"
+                    },
                     step(r.lon_step_deg),
                     if r.lon_0_360 { " (stored 0..360)" } else { "" }
                 ),
@@ -97,10 +135,15 @@ pub(super) fn inspection_text(i: &glidepath::env::netcdf::Inspection) -> String 
             rows.push((
                 "latitude".into(),
                 format!(
-                    "{:.4}..{:.4} °N, {} values, step {}{}",
+                    "{:.4}..{:.4} °N, {} {}, step {}{}",
                     r.extent.lat_south_deg,
                     r.extent.lat_north_deg,
                     r.lat_count,
+                    if r.grid_type.starts_with("curvilinear") {
+                        "rows (j)"
+                    } else {
+                        "values"
+                    },
                     step(r.lat_step_deg),
                     if r.lat_descending {
                         " (stored north to south)"
@@ -109,17 +152,18 @@ pub(super) fn inspection_text(i: &glidepath::env::netcdf::Inspection) -> String 
                     }
                 ),
             ));
+            rows.push(("vertical coordinate".into(), r.vertical_coordinate.clone()));
             rows.push((
                 "depth levels".into(),
-                if r.surface_only {
-                    "none: surface-only, applied at every depth".into()
-                } else {
-                    format!(
-                        "{} from {:.3} to {:.3} m",
-                        r.depth_levels_m.len(),
-                        r.depth_levels_m[0],
-                        r.depth_levels_m[r.depth_levels_m.len() - 1]
-                    )
+                match (r.surface_only, r.level_depth_min_m, r.level_depth_max_m) {
+                    (true, _, _) => "none: surface-only, applied at every depth".into(),
+                    (false, Some(a), Some(b)) if !r.depth_levels_m.is_empty() => {
+                        format!("{} from {a:.3} to {b:.3} m", r.depth_levels_m.len())
+                    }
+                    (false, Some(a), Some(b)) => format!(
+                        "vary from column to column: nodes from {a:.3} to {b:.3} m over the area"
+                    ),
+                    _ => "none at sea".into(),
                 },
             ));
             rows.push((

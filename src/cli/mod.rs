@@ -19,6 +19,7 @@ mod provenance;
 mod reports;
 mod service;
 mod simulate;
+mod subset;
 
 use calibrate::calibrate;
 use compare::compare;
@@ -198,10 +199,37 @@ enum DataCommand {
         #[arg(long, default_value_t = 15)]
         days: usize,
     },
-    /// Download a dataset over HTTP(S) into a local cache (resumable).
+    /// Download a dataset over HTTP(S) into a local cache (resumable), or with --plan the part
+    /// of a remote ERDDAP or OPeNDAP dataset a mission needs.
     Fetch {
-        /// HTTP(S) address of the file (an OPeNDAP/ERDDAP subset URL, say).
-        url: String,
+        /// HTTP(S) address of the file (an OPeNDAP/ERDDAP subset URL, say); or give --plan and
+        /// --dataset instead.
+        #[arg(required_unless_present = "plan", conflicts_with = "plan")]
+        url: Option<String>,
+        /// A mission plan (.toml, .json): fetch the part of --dataset it needs, around its
+        /// points, from the surface to its deepest dive, a day either side of its time window.
+        #[arg(long, requires = "dataset")]
+        plan: Option<PathBuf>,
+        /// The remote dataset to subset for --plan: an ERDDAP griddap address
+        /// (https://…/erddap/griddap/ID) or an OPeNDAP one (Hyrax: https://…/opendap/…/file.nc).
+        #[arg(long, requires = "plan")]
+        dataset: Option<String>,
+        /// The dataset's protocol (default: erddap for a /griddap/ address, otherwise opendap).
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(
+            glidepath::env::subset::Protocol::NAMES
+        ), requires = "plan")]
+        protocol: Option<String>,
+        /// Variables to fetch, comma-separated (default: the current components found in the
+        /// dataset by standard_name or name).
+        #[arg(long, value_delimiter = ',', requires = "plan")]
+        vars: Vec<String>,
+        /// Degrees added on every side of the plan's points.
+        #[arg(long, default_value_t = 0.5, value_name = "DEG")]
+        margin_deg: f64,
+        /// Days from the plan's start to cover (default: its max_duration_days), with a day
+        /// added on either side.
+        #[arg(long, value_name = "N", requires = "plan")]
+        days: Option<f64>,
         /// Where to put the file (default: the cache, keyed by URL).
         #[arg(long)]
         out: Option<PathBuf>,

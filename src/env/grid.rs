@@ -6,10 +6,12 @@
 //! neighbours only and falls back to zero where there are none, and counts such samples.
 //!
 //! This file holds the axes (and longitudes on a circle); [`currents`] the 4-D current field,
-//! [`bathymetry`] the 2-D seabed.
+//! [`bathymetry`] the 2-D seabed, [`curvilinear`] currents on ocean models' own grids (2-D
+//! latitude/longitude, staggered components, levels that vary from column to column).
 
 pub mod bathymetry;
 pub mod currents;
+pub mod curvilinear;
 
 use serde::{Deserialize, Serialize};
 

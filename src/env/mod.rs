@@ -15,6 +15,7 @@ pub mod perturbation;
 pub mod projection;
 pub mod scenario;
 pub mod spec;
+pub mod subset;
 
 use crate::geo::GeoPoint;
 use serde::{Deserialize, Serialize};

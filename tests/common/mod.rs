@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod browser;
+pub mod http;
 pub mod real;
 pub mod truths;
 

@@ -50,6 +50,21 @@ pub struct CurrentsReport {
     /// The grid mapping of a rotated-pole or projected grid (then the extents above are
     /// geographic, and the axes' own values are grid coordinates).
     pub grid_mapping: Option<String>,
+    /// "regular latitude/longitude", "rotated pole", "projected" or "curvilinear (2-D
+    /// latitude/longitude)".
+    pub grid_type: String,
+    /// "none", or "Arakawa C" when u and v are on their own points.
+    pub staggering: String,
+    /// "z-levels", "ROMS s-levels, Vtransform 2 …", "none (surface only)", …
+    pub vertical_coordinate: String,
+    /// The shallowest and deepest level node over the area (m, positive down), over all times
+    /// for levels that move with the free surface.
+    pub level_depth_min_m: Option<f64>,
+    pub level_depth_max_m: Option<f64>,
+    /// The variables that give the nodes' positions, on a model's own grid.
+    pub coordinates: Option<String>,
+    /// A projected or rotated grid against the file's own 2-D latitude/longitude.
+    pub coordinate_check: Option<String>,
     /// Whether a simulation can run on it, and if not why.
     pub usable: bool,
     pub notes: Vec<String>,

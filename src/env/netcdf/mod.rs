@@ -10,8 +10,10 @@
 
 pub mod bathymetry;
 pub mod currents;
+pub mod curvilinear;
 pub mod export;
 mod grid_mapping;
+pub mod product;
 
 use netcdf_reader::NcFile;
 use netcdf_reader::types::NcVariable;
@@ -107,6 +109,19 @@ pub(crate) fn attr_string(var: &NcVariable, name: &str) -> Option<String> {
 
 pub(crate) fn attr_f64(var: &NcVariable, name: &str) -> Option<f64> {
     var.attribute(name).and_then(|a| a.value.as_f64())
+}
+
+/// How a variable is packed ("Int16 stored, × 0.001 + 0"), `None` when it is not.
+pub(crate) fn packing_text(var: &NcVariable) -> Option<String> {
+    match (attr_f64(var, "scale_factor"), attr_f64(var, "add_offset")) {
+        (None, None) => None,
+        (s, o) => Some(format!(
+            "{:?} stored, × {} + {}",
+            var.dtype(),
+            s.unwrap_or(1.0),
+            o.unwrap_or(0.0)
+        )),
+    }
 }
 
 /// What a dimension is.
@@ -410,11 +425,9 @@ pub enum Inspection {
 pub fn inspect(path: &Path) -> Result<Inspection, NetcdfError> {
     let src = Source::open(path)?;
     if currents::variables::find_velocity_variables(&src, None, None).is_ok() {
-        return Ok(Inspection::Currents(Box::new(currents::inspect_currents(
-            &[path.to_path_buf()],
-            None,
-            None,
-        )?)));
+        return Ok(Inspection::Currents(Box::new(
+            product::inspect_current_files(&[path.to_path_buf()], None, None)?,
+        )));
     }
     match bathymetry::find_bathymetry_variable(&src, None) {
         Ok(_) => Ok(Inspection::Bathymetry(Box::new(

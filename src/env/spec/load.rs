@@ -12,7 +12,7 @@ use super::{BathymetrySpec, CurrentsSpec, DensitySpec, EnvironmentSpec, SpecErro
 use crate::env::analytic::{DeepOcean, FlatSeabed, UniformCurrent, still_water};
 use crate::env::density::{DensityProfile, DensityProfileError, StandardOcean, WaterDensity};
 use crate::env::grid::GridError;
-use crate::env::grid::currents::GridCurrentField;
+use crate::env::netcdf::product::{FileCurrents, load_current_field};
 use crate::env::netcdf::{NetcdfError, Region, bathymetry, currents, expand_paths};
 use crate::env::scenario::LigurianSea;
 use crate::env::{Bathymetry, CurrentField, Environment};
@@ -84,7 +84,7 @@ pub struct LoadedEnvironment {
     /// What the summary should say about the data (surface-only, masked cells, coverage).
     pub notes: Vec<String>,
     /// The gridded file field, to report its fallback samples after the run.
-    pub file_currents: Option<Arc<GridCurrentField>>,
+    pub file_currents: Option<Arc<FileCurrents>>,
     /// The files read, by role (`currents`, `bathymetry`, `density`), for the run's provenance.
     pub files: Vec<(&'static str, Vec<PathBuf>)>,
 }
@@ -179,7 +179,7 @@ impl EnvironmentSpec {
         paths: &[PathBuf],
         window: &MissionWindow,
         read_region: Option<Region>,
-    ) -> Result<(GridCurrentField, Vec<String>), EnvironmentError> {
+    ) -> Result<(FileCurrents, Vec<String>), EnvironmentError> {
         let read_window = currents::Window {
             region: read_region,
             time: Some((
@@ -187,7 +187,7 @@ impl EnvironmentSpec {
                 window.end_s() + READ_MARGIN_S,
             )),
         };
-        let (field, loaded) = currents::load_currents(
+        let (field, loaded) = load_current_field(
             paths,
             self.east_var.as_deref(),
             self.north_var.as_deref(),

@@ -251,10 +251,45 @@ pub(super) fn resolve_profile(
     })
 }
 
+impl NavigationProfile {
+    /// The bottom turn-around as written (`z_bottom_m`, or the saw's `ZB`), m; unchecked.
+    pub fn z_bottom_written_m(&self) -> Option<f64> {
+        self.z_bottom_m.or_else(|| {
+            let saw = parse_saw(self.saw.as_deref()?).ok()?;
+            saw.z_bottom_m
+        })
+    }
+}
+
+impl super::MissionPlan {
+    /// The deepest bottom turn-around of its navigation profiles, m: how deep its data must
+    /// reach. `None` when no profile gives one.
+    pub fn deepest_dive_m(&self) -> Option<f64> {
+        self.navigation_profiles
+            .iter()
+            .filter_map(NavigationProfile::z_bottom_written_m)
+            .filter(|z| z.is_finite())
+            .reduce(f64::max)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::vehicle::seaexplorer::SeaExplorer;
+
+    #[test]
+    fn the_deepest_dive_is_read_from_depths_and_saws() {
+        let mut plan = crate::mission::scenarios::nice_calvi();
+        assert_eq!(plan.deepest_dive_m(), Some(1000.0));
+        let mut shallow = deep();
+        shallow.z_bottom_m = None;
+        shallow.saw = Some("saw(PU-20; PD+20; ZT10; ZB1200; BU+200; BD-250)".into());
+        plan.navigation_profiles.push(shallow);
+        assert_eq!(plan.deepest_dive_m(), Some(1200.0));
+        plan.navigation_profiles.clear();
+        assert_eq!(plan.deepest_dive_m(), None);
+    }
 
     /// Nice → Calvi's first navigation profile.
     fn deep() -> NavigationProfile {

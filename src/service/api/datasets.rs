@@ -7,7 +7,7 @@
 use super::parse_time;
 use crate::env::DatasetKind;
 use crate::env::netcdf::bathymetry::inspect_bathymetry;
-use crate::env::netcdf::currents::inspect_currents;
+use crate::env::netcdf::product::inspect_current_files;
 use crate::geo::extent::Extent;
 use crate::service::AppState;
 use crate::service::auth::Caller;
@@ -142,7 +142,7 @@ pub fn read_coverage(row: &mut DatasetRow, path: &Path) -> Result<(), String> {
     };
     match row.kind {
         DatasetKind::Currents => {
-            let r = inspect_currents(
+            let r = inspect_current_files(
                 &[path.to_path_buf()],
                 row.east_var.as_deref(),
                 row.north_var.as_deref(),

@@ -5,9 +5,9 @@ use super::error::{EngineError, EngineResult};
 use crate::env::DatasetKind;
 use crate::env::analytic::{DeepOcean, UniformCurrent};
 use crate::env::grid::bathymetry::GridBathymetry;
-use crate::env::grid::currents::GridCurrentField;
 use crate::env::netcdf::bathymetry::load_bathymetry;
-use crate::env::netcdf::currents::{Window, load_currents};
+use crate::env::netcdf::currents::Window;
+use crate::env::netcdf::product::{FileCurrents, load_current_field};
 use crate::env::{Bathymetry, Current, CurrentField};
 use crate::geo::GeoPoint;
 use crate::service::AppState;
@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 /// A dataset loaded into memory.
 pub(crate) enum Loaded {
-    Currents(GridCurrentField),
+    Currents(FileCurrents),
     Bathymetry(GridBathymetry),
 }
 
@@ -130,7 +130,7 @@ impl AppState {
         let r = row.clone();
         let loaded = tokio::task::spawn_blocking(move || -> Result<Loaded, String> {
             match r.kind {
-                DatasetKind::Currents => load_currents(
+                DatasetKind::Currents => load_current_field(
                     &[path],
                     r.east_var.as_deref(),
                     r.north_var.as_deref(),

@@ -193,10 +193,13 @@ async fn fetch(state: &AppState, job: &JobRow) -> Result<String, String> {
     let mut r = row.clone();
     // The same downloader as `glidepath data fetch`: policy, stall timeout, resume, checksum.
     let downloaded = tokio::task::spawn_blocking(move || -> Result<_, String> {
+        // No netrc or environment logins here: the server fetches for every user, so only a
+        // login written in the dataset's own URL is sent.
         let d = crate::env::fetch::download(
             &url,
             &target,
             &policy,
+            None,
             expected_sha256.as_deref(),
             &mut |_, _| {},
         )

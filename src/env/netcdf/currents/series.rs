@@ -184,15 +184,7 @@ pub(super) fn report(
         .iter()
         .find(|d| axis_role(src, &d.name) == Some(AxisRole::Time))
         .and_then(|d| src.file.variable(&d.name).ok());
-    let packing = match (attr_f64(var, "scale_factor"), attr_f64(var, "add_offset")) {
-        (None, None) => None,
-        (s, o) => Some(format!(
-            "{:?} stored, × {} + {}",
-            var.dtype(),
-            s.unwrap_or(1.0),
-            o.unwrap_or(0.0)
-        )),
-    };
+    let packing = super::super::packing_text(var);
     let mut notes = Vec::new();
     if g.surface_only {
         notes.push("surface-only product: its currents apply at every depth".to_string());
@@ -240,7 +232,7 @@ pub(super) fn report(
         lat_count: g.lat.len(),
         lon_0_360: g.lon.iter().any(|&l| l > 180.0),
         lat_descending: g.lat_descending,
-        depth_levels_m: depth,
+        depth_levels_m: depth.clone(),
         surface_only: g.surface_only,
         time_start: rfc3339(times[0]),
         time_end: rfc3339(*times.last().unwrap_or(&times[0])),
@@ -256,7 +248,30 @@ pub(super) fn report(
         fill_value: attr_f64(var, "_FillValue"),
         missing_value: attr_f64(var, "missing_value"),
         grid_mapping: g.mapping.as_ref().map(|m| m.describe()),
+        grid_type: match &g.mapping {
+            None => "regular latitude/longitude",
+            Some(crate::env::projection::GridMapping::RotatedPole(_)) => "rotated pole",
+            Some(crate::env::projection::GridMapping::Projected(_)) => "projected",
+        }
+        .into(),
+        staggering: "none".into(),
+        vertical_coordinate: if g.surface_only {
+            "none (surface only)".into()
+        } else {
+            "z-levels".into()
+        },
+        level_depth_min_m: depth.first().copied(),
+        level_depth_max_m: depth.last().copied(),
+        coordinates: None,
+        coordinate_check: coordinate_check(src, &east.var),
         usable: true,
         notes,
     })
+}
+
+/// A projected or rotated grid (or 1-D axes) that also carries 2-D latitude/longitude,
+/// checked against them.
+fn coordinate_check(src: &Source, var: &str) -> Option<String> {
+    use super::super::curvilinear::agreement;
+    agreement::check_variable(src, var).map(|a| a.describe())
 }

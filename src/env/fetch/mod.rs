@@ -9,7 +9,16 @@
 //! server reach its own network. Every address a host resolves to is checked, at each
 //! connection (redirects included: the check is in the client's resolver), and addresses
 //! written in a URL are checked before connecting to them.
+//!
+//! A login ([`credentials::Credentials`]) goes on the first request as an `Authorization`
+//! header; reqwest drops that header on a redirect to another host, port or scheme, so a server
+//! cannot hand it on. The login written in a URL is taken out of it before the request and
+//! wins over the one given; URLs in messages are written without it
+//! ([`credentials::without_userinfo`]).
 
+pub mod credentials;
+
+use credentials::{Credentials, WHERE_CREDENTIALS_ARE_READ, without_userinfo};
 use reqwest::Url;
 use sha2::{Digest, Sha256};
 use std::io::{Read, Write};
@@ -33,6 +42,9 @@ pub enum FetchError {
         expected: String,
         actual: String,
     },
+    /// The server wants a login (401) or refused the one sent (403).
+    #[error("{0}")]
+    Unauthorized(String),
     #[error("{0}")]
     Failed(String),
 }
@@ -85,7 +97,8 @@ impl DownloadPolicy {
 
     /// The URL parsed, its scheme allowed and, when it is written as an address, that address.
     pub fn check_url(&self, url: &str) -> Result<Url, FetchError> {
-        let parsed = Url::parse(url).map_err(|e| FetchError::Refused(format!("`{url}`: {e}")))?;
+        let parsed = Url::parse(url)
+            .map_err(|e| FetchError::Refused(format!("`{}`: {e}", without_userinfo(url))))?;
         if !self.schemes.iter().any(|s| s == parsed.scheme()) {
             return Err(FetchError::Refused(format!(
                 "the scheme `{}` is not allowed (allowed: {})",
@@ -94,7 +107,10 @@ impl DownloadPolicy {
             )));
         }
         let Some(host) = parsed.host_str() else {
-            return Err(FetchError::Refused(format!("`{url}` names no host")));
+            return Err(FetchError::Refused(format!(
+                "`{}` names no host",
+                without_userinfo(url)
+            )));
         };
         if let Ok(ip) = host.trim_matches(['[', ']']).parse::<IpAddr>() {
             self.check_address(ip)?;
@@ -235,17 +251,127 @@ fn sha256_of(path: &Path) -> Result<String, FetchError> {
         .collect())
 }
 
-/// Downloads `url` to `target` (blocking). `expected_sha256`, when given, must match the
-/// complete file, or the file is discarded. `progress` sees the bytes so far and the total
-/// when the server said it.
+/// The blocking client for `policy`: its timeouts, its redirect rule (at most 10, each checked
+/// against the policy) and, when addresses are restricted, the checking resolver.
+fn client(policy: &DownloadPolicy) -> Result<reqwest::blocking::Client, FetchError> {
+    install_crypto_provider();
+    let redirect_policy = {
+        let policy = policy.clone();
+        reqwest::redirect::Policy::custom(move |attempt| {
+            if attempt.previous().len() >= 10 {
+                return attempt.error("more than 10 redirects");
+            }
+            // Host names are checked by the resolver; schemes and written addresses here.
+            match policy.check_url(attempt.url().as_str()) {
+                Ok(_) => attempt.follow(),
+                Err(e) => {
+                    let to = without_userinfo(attempt.url().as_str());
+                    attempt.error(FetchError::Refused(format!("redirect to {to}: {e}")))
+                }
+            }
+        })
+    };
+    let mut builder = reqwest::blocking::Client::builder()
+        .user_agent(concat!("glidepath/", env!("CARGO_PKG_VERSION")))
+        .connect_timeout(policy.connect_timeout)
+        .timeout(policy.stall_timeout)
+        .redirect(redirect_policy);
+    if policy.restricts_addresses() {
+        // A proxy would connect for us, to addresses the resolver never sees.
+        builder = builder
+            .no_proxy()
+            .dns_resolver(Arc::new(CheckedResolver(policy.clone())));
+    }
+    builder.build().map_err(|e| {
+        FetchError::Failed(format!("cannot build an HTTP client: {}", with_causes(&e)))
+    })
+}
+
+/// One GET of `url` (checked by the policy), with the login written in it, or else
+/// `credentials`, and `range_from` as a Range request. Answers other than 2xx are errors; a
+/// 401 or 403 says which login was sent and where logins are read from.
+fn get(
+    url: &str,
+    policy: &DownloadPolicy,
+    credentials: Option<&Credentials>,
+    range_from: Option<u64>,
+) -> Result<reqwest::blocking::Response, FetchError> {
+    let mut parsed = policy.check_url(url)?;
+    let in_url = credentials::from_url(url);
+    let credentials = in_url.as_ref().or(credentials);
+    // The login travels in the header only, never in the request line or a message.
+    let _ = parsed.set_username("");
+    let _ = parsed.set_password(None);
+    let shown = parsed.to_string();
+    let host = parsed.host_str().unwrap_or_default().to_string();
+    let mut request = client(policy)?.get(parsed);
+    if let Some(c) = credentials {
+        request = c.authorize(request);
+    }
+    if let Some(from) = range_from {
+        request = request.header(reqwest::header::RANGE, format!("bytes={from}-"));
+    }
+    let response = request.send().map_err(|e| {
+        if e.is_timeout() {
+            FetchError::Failed(format!(
+                "no answer: nothing received from {shown} for {} s",
+                policy.stall_timeout.as_secs_f64()
+            ))
+        } else {
+            FetchError::Failed(format!("cannot download {shown}: {}", with_causes(&e)))
+        }
+    })?;
+    let status = response.status();
+    if matches!(status.as_u16(), 401 | 403) {
+        let sent = match credentials {
+            None => "no credentials were sent".to_string(),
+            Some(c) => format!("{} was sent", c.describe()),
+        };
+        return Err(FetchError::Unauthorized(format!(
+            "{host} answered {status} for {shown}: {sent}; {WHERE_CREDENTIALS_ARE_READ}"
+        )));
+    }
+    if !status.is_success() {
+        return Err(FetchError::Failed(format!("{shown} answered {status}")));
+    }
+    Ok(response)
+}
+
+/// A small text answer (a dataset's DDS, DAS or coordinates), at most `max_bytes` long.
+pub fn fetch_text(
+    url: &str,
+    policy: &DownloadPolicy,
+    credentials: Option<&Credentials>,
+    max_bytes: u64,
+) -> Result<String, FetchError> {
+    let shown = without_userinfo(url);
+    let response = get(url, policy, credentials, None)?;
+    let mut body = Vec::new();
+    response
+        .take(max_bytes + 1)
+        .read_to_end(&mut body)
+        .map_err(|e| FetchError::Failed(format!("cannot read {shown}: {}", with_causes(&e))))?;
+    if body.len() as u64 > max_bytes {
+        return Err(FetchError::Failed(format!(
+            "{shown} answered more than {max_bytes} bytes, more than a description holds"
+        )));
+    }
+    String::from_utf8(body).or_else(|e| Ok(String::from_utf8_lossy(e.as_bytes()).into_owned()))
+}
+
+/// Downloads `url` to `target` (blocking), sending `credentials` (or the login written in the
+/// URL, which wins). `expected_sha256`, when given, must match the complete file, or the file
+/// is discarded. `progress` sees the bytes so far and the total when the server said it.
 pub fn download(
     url: &str,
     target: &Path,
     policy: &DownloadPolicy,
+    credentials: Option<&Credentials>,
     expected_sha256: Option<&str>,
     progress: &mut dyn FnMut(u64, Option<u64>),
 ) -> Result<Download, FetchError> {
-    let parsed = policy.check_url(url)?;
+    policy.check_url(url)?;
+    let shown = without_userinfo(url);
     let expected = expected_sha256.map(|s| s.trim().to_ascii_lowercase());
     let failed = |what: String| FetchError::Failed(what);
     if let Some(dir) = target.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -267,61 +393,16 @@ pub fn download(
             }
         }
     }
-    install_crypto_provider();
     let partial = partial_path(target);
     let have = std::fs::metadata(&partial).map(|m| m.len()).unwrap_or(0);
-    let redirect_policy = {
-        let policy = policy.clone();
-        reqwest::redirect::Policy::custom(move |attempt| {
-            if attempt.previous().len() >= 10 {
-                return attempt.error("more than 10 redirects");
-            }
-            // Host names are checked by the resolver; schemes and written addresses here.
-            match policy.check_url(attempt.url().as_str()) {
-                Ok(_) => attempt.follow(),
-                Err(e) => {
-                    let to = attempt.url().to_string();
-                    attempt.error(FetchError::Refused(format!("redirect to {to}: {e}")))
-                }
-            }
-        })
-    };
-    let mut builder = reqwest::blocking::Client::builder()
-        .user_agent(concat!("glidepath/", env!("CARGO_PKG_VERSION")))
-        .connect_timeout(policy.connect_timeout)
-        .timeout(policy.stall_timeout)
-        .redirect(redirect_policy);
-    if policy.restricts_addresses() {
-        // A proxy would connect for us, to addresses the resolver never sees.
-        builder = builder
-            .no_proxy()
-            .dns_resolver(Arc::new(CheckedResolver(policy.clone())));
-    }
-    let client = builder
-        .build()
-        .map_err(|e| failed(format!("cannot build an HTTP client: {}", with_causes(&e))))?;
-    let mut request = client.get(parsed);
-    if have > 0 {
-        request = request.header(reqwest::header::RANGE, format!("bytes={have}-"));
-    }
     let stalled = |what: &str| {
         format!(
-            "{what}: nothing received from {url} for {} s",
+            "{what}: nothing received from {shown} for {} s",
             policy.stall_timeout.as_secs_f64()
         )
     };
-    let mut response = request.send().map_err(|e| {
-        if e.is_timeout() {
-            failed(stalled("no answer"))
-        } else {
-            failed(format!("cannot download {url}: {}", with_causes(&e)))
-        }
-    })?;
-    let status = response.status();
-    if !status.is_success() {
-        return Err(failed(format!("{url} answered {status}")));
-    }
-    let resumed = status == reqwest::StatusCode::PARTIAL_CONTENT;
+    let mut response = get(url, policy, credentials, (have > 0).then_some(have))?;
+    let resumed = response.status() == reqwest::StatusCode::PARTIAL_CONTENT;
     let mut file = if resumed {
         std::fs::OpenOptions::new().append(true).open(&partial)
     } else {
@@ -342,7 +423,7 @@ pub fn download(
                 )))
             } else {
                 failed(format!(
-                    "download of {url} interrupted after {received} bytes (run again to resume): {}",
+                    "download of {shown} interrupted after {received} bytes (run again to resume): {}",
                     with_causes(&e)
                 ))
             }
@@ -361,7 +442,7 @@ pub fn download(
     if let Some(n) = total {
         if received != n {
             return Err(failed(format!(
-                "download of {url} stopped at {received} of {n} bytes (run again to resume)"
+                "download of {shown} stopped at {received} of {n} bytes (run again to resume)"
             )));
         }
     }
@@ -370,7 +451,7 @@ pub fn download(
         if expected != digest {
             let _ = std::fs::remove_file(&partial);
             return Err(FetchError::ChecksumMismatch {
-                url: url.to_string(),
+                url: shown.clone(),
                 expected,
                 actual: digest,
             });
