@@ -70,6 +70,17 @@ pub struct CurrentsReport {
     pub notes: Vec<String>,
 }
 
+impl CurrentsReport {
+    /// The files' names without their folders, for labels.
+    pub fn file_names(&self) -> String {
+        self.files
+            .iter()
+            .map(|f| f.rsplit('/').next().unwrap_or(f))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
 /// The part of a product a simulation needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Window {
@@ -282,12 +293,7 @@ pub fn load_currents(
     };
     let field = field.with_label(format!(
         "{} ({}/{}{})",
-        report
-            .files
-            .iter()
-            .map(|f| f.rsplit('/').next().unwrap_or(f))
-            .collect::<Vec<_>>()
-            .join(", "),
+        report.file_names(),
         report.east.name,
         report.north.name,
         if report.surface_only {

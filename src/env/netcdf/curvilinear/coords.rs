@@ -354,6 +354,27 @@ pub(crate) fn half_cell(
     along_i: bool,
     time_index: usize,
 ) -> Result<Vec<f64>, NetcdfError> {
+    half_cell_with(src, rho_var, box_, along_i, time_index, |a, b| {
+        0.5 * (a + b)
+    })
+}
+
+/// Longitudes half a cell on, averaged on the circle.
+fn half_cell_lon(src: &Source, box_: IndexBox, along_i: bool) -> Result<Vec<f64>, NetcdfError> {
+    half_cell_with(src, "lon_rho", box_, along_i, 0, |a, b| {
+        a + 0.5 * crate::geo::wrap_lon_deg(b - a)
+    })
+}
+
+/// Each node of the staggered box from its two rho neighbours, by `mean`.
+fn half_cell_with(
+    src: &Source,
+    rho_var: &str,
+    box_: IndexBox,
+    along_i: bool,
+    time_index: usize,
+    mean: impl Fn(f64, f64) -> f64,
+) -> Result<Vec<f64>, NetcdfError> {
     let wide = if along_i {
         IndexBox {
             i: (box_.i.0, box_.i.1 + 1),
@@ -376,37 +397,7 @@ pub(crate) fn half_cell(
             } else {
                 rho[(j + 1) * wnx + i]
             };
-            out.push(0.5 * (a + b));
-        }
-    }
-    Ok(out)
-}
-
-/// Longitudes half a cell on, averaged on the circle.
-fn half_cell_lon(src: &Source, box_: IndexBox, along_i: bool) -> Result<Vec<f64>, NetcdfError> {
-    let wide = if along_i {
-        IndexBox {
-            i: (box_.i.0, box_.i.1 + 1),
-            ..box_
-        }
-    } else {
-        IndexBox {
-            j: (box_.j.0, box_.j.1 + 1),
-            ..box_
-        }
-    };
-    let rho = read_horizontal(src, "lon_rho", wide, 0)?;
-    let (ny, nx, wnx) = (box_.ny(), box_.nx(), wide.nx());
-    let mut out = Vec::with_capacity(ny * nx);
-    for j in 0..ny {
-        for i in 0..nx {
-            let a = rho[j * wnx + i];
-            let b = if along_i {
-                rho[j * wnx + i + 1]
-            } else {
-                rho[(j + 1) * wnx + i]
-            };
-            out.push(a + 0.5 * crate::geo::wrap_lon_deg(b - a));
+            out.push(mean(a, b));
         }
     }
     Ok(out)

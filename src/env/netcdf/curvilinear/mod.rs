@@ -356,8 +356,9 @@ pub fn load_curvilinear(
     north_name: Option<&str>,
     window: Window,
 ) -> Result<(CurvilinearCurrentField, LoadedCurrents), NetcdfError> {
-    let report = report::inspect_curvilinear(paths, east_name, north_name)?;
-    let (east, north, ef, _) = components(paths, east_name, north_name)?;
+    let (east, north, ef, nf) = components(paths, east_name, north_name)?;
+    let found_by = ef.found_by.clone();
+    let report = report::report_on(&east, &north, ef, nf)?;
     let (src, dims) = east.first();
     let whole = IndexBox {
         j: (0, dims.ny() - 1),
@@ -404,19 +405,14 @@ pub fn load_curvilinear(
     }
     let (v, _) = built.pop().expect("two components");
     let (u, ub) = built.pop().expect("two components");
-    let (axes, _) = component_axes(&east, &ef.found_by, u.grid(), ub)?;
+    let (axes, _) = component_axes(&east, &found_by, u.grid(), ub)?;
     let time = Axis::new("time", times[range.0..=range.1].to_vec())
         .map_err(|e| content(&src.path, e.to_string()))?;
     let field = CurvilinearCurrentField::new(time, u, v, axes)
         .map_err(|e| content(&src.path, e.to_string()))?
         .with_label(format!(
             "{} ({}/{}, {} grid, {})",
-            report
-                .files
-                .iter()
-                .map(|f| f.rsplit('/').next().unwrap_or(f))
-                .collect::<Vec<_>>()
-                .join(", "),
+            report.file_names(),
             report.east.name,
             report.north.name,
             report.grid_type,

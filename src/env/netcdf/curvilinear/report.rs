@@ -2,6 +2,7 @@
 //! vertical coordinate and level depths over the area, reading no velocity.
 
 use super::super::currents::CurrentsReport;
+use super::super::currents::variables::FoundVariable;
 use super::super::{
     NetcdfError, Region, attr_f64, attr_string, normalised_lon_edges, regular_step,
 };
@@ -49,6 +50,16 @@ pub fn inspect_curvilinear(
     north_name: Option<&str>,
 ) -> Result<CurrentsReport, NetcdfError> {
     let (east, north, ef, nf) = components(paths, east_name, north_name)?;
+    report_on(&east, &north, ef, nf)
+}
+
+/// The report on components already grouped (a load reports on what it reads).
+pub(super) fn report_on(
+    east: &Component,
+    north: &Component,
+    ef: FoundVariable,
+    nf: FoundVariable,
+) -> Result<CurrentsReport, NetcdfError> {
     let (src, dims) = east.first();
     let var = src.variable(&east.var)?;
     let whole = IndexBox {
@@ -79,7 +90,7 @@ pub fn inspect_curvilinear(
         },
     )?;
     let staggered = nlat != lat || nlon != lon;
-    let (ur, vr) = (level_range(&east)?, level_range(&north)?);
+    let (ur, vr) = (level_range(east)?, level_range(north)?);
     let range = match (ur, vr) {
         (Some(a), Some(b)) => Some((a.0.min(b.0), a.1.max(b.1))),
         (a, b) => a.or(b),
@@ -196,9 +207,9 @@ pub fn inspect_curvilinear(
         coordinates: Some(format!(
             "{}: {}; {}: {}",
             east.var,
-            describe_coordinates(&east),
+            describe_coordinates(east),
             north.var,
-            describe_coordinates(&north)
+            describe_coordinates(north)
         )),
         coordinate_check,
         usable: true,
