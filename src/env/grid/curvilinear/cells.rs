@@ -75,8 +75,134 @@ static NEXT_GRID_ID: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicU
 const HINT_SLOTS: usize = 8;
 
 thread_local! {
-    static LAST_CELL: std::cell::Cell<[(usize, u32); HINT_SLOTS]> =
-        const { std::cell::Cell::new([(0, 0); HINT_SLOTS]) };
+    static LAST_CELL: [std::cell::Cell<(usize, CellShape)>; HINT_SLOTS] =
+        const { [const { std::cell::Cell::new((0, CellShape::NONE)) }; HINT_SLOTS] };
+}
+
+/// A cell's bilinear map `P(s, t) = p00 + a·s + b·t + d·s·t` in (lon, lat), with its box: what
+/// the inverse needs, kept with a thread's last cell so the next sample solves at once.
+#[derive(Debug, Clone, Copy)]
+struct CellShape {
+    /// Node index of corner (j, i).
+    node: usize,
+    p00: (f64, f64),
+    a: (f64, f64),
+    b: (f64, f64),
+    d: (f64, f64),
+    /// 1/(a × b): the parallelogram's solution, Newton's first guess; 0 when degenerate.
+    inv_det0: f64,
+    /// The corners' box, padded a little.
+    lo: (f64, f64),
+    hi: (f64, f64),
+}
+
+impl CellShape {
+    const NONE: CellShape = CellShape {
+        node: 0,
+        p00: (0.0, 0.0),
+        a: (0.0, 0.0),
+        b: (0.0, 0.0),
+        d: (0.0, 0.0),
+        inv_det0: 0.0,
+        lo: (f64::INFINITY, f64::INFINITY),
+        hi: (f64::NEG_INFINITY, f64::NEG_INFINITY),
+    };
+
+    fn new(node: usize, c: &[(f64, f64); 4]) -> Self {
+        let (p00, p01, p10, p11) = (c[0], c[1], c[2], c[3]);
+        let a = (p01.0 - p00.0, p01.1 - p00.1);
+        let b = (p10.0 - p00.0, p10.1 - p00.1);
+        let d = (p00.0 - p01.0 - p10.0 + p11.0, p00.1 - p01.1 - p10.1 + p11.1);
+        let det0 = a.0 * b.1 - a.1 * b.0;
+        let (mut lo, mut hi) = (
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        );
+        for p in c {
+            lo = (lo.0.min(p.0), lo.1.min(p.1));
+            hi = (hi.0.max(p.0), hi.1.max(p.1));
+        }
+        let pad = 1e-9 * (1.0 + hi.0.abs());
+        CellShape {
+            node,
+            p00,
+            a,
+            b,
+            d,
+            inv_det0: if det0.abs() > 1e-300 { 1.0 / det0 } else { 0.0 },
+            lo: (lo.0 - pad, lo.1 - pad),
+            hi: (hi.0 + pad, hi.1 + pad),
+        }
+    }
+
+    /// The weights of `q` (longitude in the grid's reference turn, latitude) if it lies in
+    /// this cell, on a grid of `nx` nodes a row. `boxed`: first test the corners' box, which
+    /// spares the solve for most of a bin's candidates (not worth it for the last cell, which
+    /// nearly always holds the point).
+    #[inline(always)]
+    fn weights(&self, q: (f64, f64), nx: usize, boxed: bool) -> Option<CellWeights> {
+        let q = if (q.0 - self.p00.0).abs() > 180.0 {
+            (self.p00.0 + wrap_lon_deg(q.0 - self.p00.0), q.1)
+        } else {
+            q
+        };
+        if boxed && (q.0 < self.lo.0 || q.0 > self.hi.0 || q.1 < self.lo.1 || q.1 > self.hi.1) {
+            return None;
+        }
+        let (s, t) = self.inverse(q)?;
+        const EDGE: f64 = 1e-9;
+        if !((-EDGE..=1.0 + EDGE).contains(&s) && (-EDGE..=1.0 + EDGE).contains(&t)) {
+            return None;
+        }
+        let (s, t) = (s.clamp(0.0, 1.0), t.clamp(0.0, 1.0));
+        let k = self.node;
+        Some(CellWeights {
+            nodes: [k, k + 1, k + nx, k + nx + 1],
+            weights: [(1.0 - s) * (1.0 - t), s * (1.0 - t), (1.0 - s) * t, s * t],
+            inside: true,
+        })
+    }
+
+    /// (s, t) with `P(s, t) = q`, by Newton's method from the parallelogram's solution; `None`
+    /// when it does not converge (a degenerate cell, or a point far outside).
+    #[inline]
+    fn inverse(&self, q: (f64, f64)) -> Option<(f64, f64)> {
+        let (p00, a, b, d) = (self.p00, self.a, self.b, self.d);
+        let (rx, ry) = (q.0 - p00.0, q.1 - p00.1);
+        let (mut s, mut t) = if self.inv_det0 != 0.0 {
+            (
+                (rx * b.1 - ry * b.0) * self.inv_det0,
+                (a.0 * ry - a.1 * rx) * self.inv_det0,
+            )
+        } else {
+            (0.5, 0.5)
+        };
+        for _ in 0..12 {
+            let fx = a.0 * s + b.0 * t + d.0 * s * t - rx;
+            let fy = a.1 * s + b.1 * t + d.1 * s * t - ry;
+            let (j11, j12) = (a.0 + d.0 * t, b.0 + d.0 * s);
+            let (j21, j22) = (a.1 + d.1 * t, b.1 + d.1 * s);
+            let det = j11 * j22 - j12 * j21;
+            if !(1e-300..f64::INFINITY).contains(&det.abs()) {
+                return None;
+            }
+            let inv = 1.0 / det;
+            let ds = (fx * j22 - fy * j12) * inv;
+            let dt = (fy * j11 - fx * j21) * inv;
+            s -= ds;
+            t -= dt;
+            // Newton converges quadratically, with a factor of the order of |d|/|a| (under 1
+            // for any cell that is not folded): after a step under 1e-4 of a cell, what is left
+            // is under 1e-8 of a cell, finer than the f32 values resolve (6e-8).
+            if ds.abs() < 1e-4 && dt.abs() < 1e-4 {
+                return Some((s, t));
+            }
+            if s.abs() > 10.0 || t.abs() > 10.0 {
+                return None;
+            }
+        }
+        (s.is_finite() && t.is_finite()).then_some((s, t))
+    }
 }
 
 fn finite(p: (f64, f64)) -> bool {
@@ -185,7 +311,12 @@ impl CurvilinearGrid {
 
     /// A cell's first corner's longitude moved into the turn around the reference.
     fn turn(&self, lon: f64) -> f64 {
-        self.lon_ref_deg + wrap_lon_deg(lon - self.lon_ref_deg)
+        // Nearly always there already: no remainder to take.
+        if (lon - self.lon_ref_deg).abs() < 180.0 {
+            lon
+        } else {
+            self.lon_ref_deg + wrap_lon_deg(lon - self.lon_ref_deg)
+        }
     }
 
     fn build_bins(&self) -> Result<CellBins, CurvilinearError> {
@@ -299,6 +430,7 @@ impl CurvilinearGrid {
 
     /// The cell holding the position and its weights, or the nearest node's when no cell holds
     /// it (beyond the grid, or in a hole of missing positions); `None` for a non-finite position.
+    #[inline(always)]
     pub fn locate(&self, p: GeoPoint) -> Option<CellWeights> {
         if !(p.lat_deg.is_finite() && p.lon_deg.is_finite()) {
             return None;
@@ -306,59 +438,31 @@ impl CurvilinearGrid {
         let lon = self.turn(p.lon_deg);
         let q = (lon, p.lat_deg);
         let slot = self.id % HINT_SLOTS;
-        let hints = LAST_CELL.get();
-        if hints[slot].0 == self.id {
-            if let Some(w) = self.try_cell(hints[slot].1 as usize, q) {
+        let nx = self.nx;
+        let (id, shape) = LAST_CELL.with(|hints| hints[slot].get());
+        if id == self.id {
+            if let Some(w) = shape.weights(q, nx, false) {
                 return Some(w);
             }
         }
         let (bx, by) = self.bin(lon, p.lat_deg);
         for &cell in self.bin_cells(bx, by) {
-            if let Some(w) = self.try_cell(cell as usize, q) {
-                let mut hints = hints;
-                hints[slot] = (self.id, cell);
-                LAST_CELL.set(hints);
+            let Some(shape) = self.shape(cell) else {
+                continue;
+            };
+            if let Some(w) = shape.weights(q, nx, true) {
+                LAST_CELL.with(|hints| hints[slot].set((self.id, shape)));
                 return Some(w);
             }
         }
         self.nearest_node(bx, by, p)
     }
 
-    /// The weights of `q` (longitude in the reference turn, latitude) in cell `cell` if it
-    /// lies inside.
-    fn try_cell(&self, cell: usize, q: (f64, f64)) -> Option<CellWeights> {
-        let (j, i) = (cell / (self.nx - 1), cell % (self.nx - 1));
+    /// Cell `cell`'s bilinear map, `None` when it is not a cell (see [`Self::corners`]).
+    fn shape(&self, cell: u32) -> Option<CellShape> {
+        let (j, i) = (cell as usize / (self.nx - 1), cell as usize % (self.nx - 1));
         let c = self.corners(j, i)?;
-        let q = if (q.0 - c[0].0).abs() > 180.0 {
-            (c[0].0 + wrap_lon_deg(q.0 - c[0].0), q.1)
-        } else {
-            q
-        };
-        // Outside the corners' box: not in the cell, and no need to solve.
-        let (mut lo, mut hi) = (
-            (f64::INFINITY, f64::INFINITY),
-            (f64::NEG_INFINITY, f64::NEG_INFINITY),
-        );
-        for p in &c {
-            lo = (lo.0.min(p.0), lo.1.min(p.1));
-            hi = (hi.0.max(p.0), hi.1.max(p.1));
-        }
-        let pad = 1e-9 * (1.0 + hi.0.abs());
-        if q.0 < lo.0 - pad || q.0 > hi.0 + pad || q.1 < lo.1 - pad || q.1 > hi.1 + pad {
-            return None;
-        }
-        let (s, t) = inverse_bilinear(&c, q)?;
-        const EDGE: f64 = 1e-9;
-        if !((-EDGE..=1.0 + EDGE).contains(&s) && (-EDGE..=1.0 + EDGE).contains(&t)) {
-            return None;
-        }
-        let (s, t) = (s.clamp(0.0, 1.0), t.clamp(0.0, 1.0));
-        let k = j * self.nx + i;
-        Some(CellWeights {
-            nodes: [k, k + 1, k + self.nx, k + self.nx + 1],
-            weights: [(1.0 - s) * (1.0 - t), s * (1.0 - t), (1.0 - s) * t, s * t],
-            inside: true,
-        })
+        Some(CellShape::new(j * self.nx + i, &c))
     }
 
     /// Beyond the cells: the nearest node among those of the nearest bins that hold any.
@@ -424,46 +528,6 @@ impl CurvilinearGrid {
         }
         out
     }
-}
-
-/// (s, t) with `P(s, t) = q` for the bilinear map of corners (j,i), (j,i+1), (j+1,i),
-/// (j+1,i+1), by Newton's method from the parallelogram's solution; `None` when it does not converge (a
-/// degenerate cell, or a point far outside).
-fn inverse_bilinear(c: &[(f64, f64); 4], q: (f64, f64)) -> Option<(f64, f64)> {
-    let (p00, p01, p10, p11) = (c[0], c[1], c[2], c[3]);
-    let a = (p01.0 - p00.0, p01.1 - p00.1);
-    let b = (p10.0 - p00.0, p10.1 - p00.1);
-    let d = (p00.0 - p01.0 - p10.0 + p11.0, p00.1 - p01.1 - p10.1 + p11.1);
-    // The parallelogram's solution is a close first guess.
-    let det0 = a.0 * b.1 - a.1 * b.0;
-    let (mut s, mut t) = if det0.abs() > 1e-300 {
-        let (rx, ry) = (q.0 - p00.0, q.1 - p00.1);
-        ((rx * b.1 - ry * b.0) / det0, (a.0 * ry - a.1 * rx) / det0)
-    } else {
-        (0.5, 0.5)
-    };
-    for _ in 0..12 {
-        let fx = p00.0 + a.0 * s + b.0 * t + d.0 * s * t - q.0;
-        let fy = p00.1 + a.1 * s + b.1 * t + d.1 * s * t - q.1;
-        let (j11, j12) = (a.0 + d.0 * t, b.0 + d.0 * s);
-        let (j21, j22) = (a.1 + d.1 * t, b.1 + d.1 * s);
-        let det = j11 * j22 - j12 * j21;
-        if det.abs() < 1e-300 || !det.is_finite() {
-            return None;
-        }
-        let inv = 1.0 / det;
-        let ds = (fx * j22 - fy * j12) * inv;
-        let dt = (fy * j11 - fx * j21) * inv;
-        s -= ds;
-        t -= dt;
-        if ds.abs() < 1e-12 && dt.abs() < 1e-12 {
-            return Some((s, t));
-        }
-        if s.abs() > 10.0 || t.abs() > 10.0 {
-            return None;
-        }
-    }
-    (s.is_finite() && t.is_finite()).then_some((s, t))
 }
 
 #[cfg(test)]

@@ -15,7 +15,7 @@ pub mod cells;
 pub mod levels;
 
 pub use cells::{CellWeights, CurvilinearError, CurvilinearGrid};
-pub use levels::{LevelBracket, LevelDepths, RomsTransform};
+pub use levels::{LevelBracket, LevelDepths, LevelsAt, RomsTransform};
 
 use super::Axis;
 use crate::env::{Current, CurrentField};
@@ -31,6 +31,8 @@ pub struct StaggeredComponent {
     values: Vec<f32>,
     /// Per node, how many levels from the top hold data (0 on land).
     valid_levels: Vec<u16>,
+    /// Nodes × levels: the values of one time.
+    values_per_time: usize,
 }
 
 impl StaggeredComponent {
@@ -74,6 +76,7 @@ impl StaggeredComponent {
             levels,
             values: by_column,
             valid_levels,
+            values_per_time: nodes * nz,
         })
     }
 
@@ -98,38 +101,6 @@ impl StaggeredComponent {
         (0..self.grid.node_count()).filter(|&n| self.valid_levels[n] > 0)
     }
 
-    /// The value of one column at a depth and time index, or `None` on land.
-    fn column_value(
-        &self,
-        node: usize,
-        time: usize,
-        depth_m: f64,
-        hint: &mut usize,
-    ) -> Option<f64> {
-        let valid = self.valid_levels[node] as usize;
-        if valid == 0 {
-            return None;
-        }
-        let b = self.levels.bracket(node, time, valid, depth_m, *hint);
-        *hint = b.lower;
-        let base = (time * self.grid.node_count() + node) * self.levels.levels();
-        self.pair_value(base, &b)
-    }
-
-    /// A level pair's value: linear between them, or the one with data.
-    fn pair_value(&self, base: usize, b: &LevelBracket) -> Option<f64> {
-        let (a, c) = (
-            self.values[base + b.upper] as f64,
-            self.values[base + b.lower] as f64,
-        );
-        match (a.is_nan(), c.is_nan()) {
-            (false, false) => Some(a + b.lower_weight * (c - a)),
-            (false, true) => Some(a),
-            (true, false) => Some(c),
-            (true, true) => None,
-        }
-    }
-
     /// Whether `other` has this component's points, levels and sea: then one bracket per
     /// column serves both.
     fn same_columns(&self, other: &StaggeredComponent) -> bool {
@@ -138,76 +109,111 @@ impl StaggeredComponent {
             && self.levels.same_as(&other.levels)
     }
 
+    /// The values at time index `time`, `[node][level]`.
+    #[inline(always)]
+    fn at_time(&self, time: usize) -> &[f32] {
+        let n = self.values_per_time;
+        &self.values[time * n..(time + 1) * n]
+    }
+
     /// The component at a place (its cell on this grid) and time: the corners at sea weighed,
     /// `None` when none is.
+    #[inline]
     fn sample(&self, cell: &CellWeights, time: (usize, usize, f64), depth_m: f64) -> Option<f64> {
-        let (t0, t1, w1) = time;
-        let (mut sum, mut weight) = (0.0, 0.0);
-        let mut hint = 0;
-        for (&node, &w) in cell.nodes.iter().zip(&cell.weights) {
-            if w == 0.0 {
-                continue;
-            }
-            let v0 = self.column_value(node, t0, depth_m, &mut hint);
-            let v = if w1 == 0.0 {
-                v0
-            } else {
-                match (v0, self.column_value(node, t1, depth_m, &mut hint)) {
-                    (Some(a), Some(b)) => Some(a + w1 * (b - a)),
-                    (a, b) => a.or(b),
-                }
-            };
-            if let Some(v) = v {
-                sum += w * v;
-                weight += w;
-            }
-        }
-        (weight > 1e-12).then(|| sum / weight)
+        let [x] = sample_columns(self, [self], cell, time, depth_m);
+        x
     }
 }
 
-/// Two components on the same columns at a place and time: each column bracketed once.
-fn sample_both(
-    u: &StaggeredComponent,
-    v: &StaggeredComponent,
+thread_local! {
+    /// The level a thread's last sample found: a glider's next sample is at nearly the same
+    /// depth, so its first column is searched from there (any value is safe: a hint is
+    /// checked before it is used).
+    static LAST_LEVEL: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// A level pair's value in the column at `base`, linear between them (NaN if either has no
+/// data).
+#[inline(always)]
+fn lerp_pair(values: &[f32], base: usize, b: &LevelBracket) -> f64 {
+    let (a, c) = (values[base + b.upper] as f64, values[base + b.lower] as f64);
+    a + b.lower_weight * (c - a)
+}
+
+/// A level pair's value in one column: linear between them, or the one with data.
+fn pair_value(column: &[f32], b: &LevelBracket) -> Option<f64> {
+    let (a, c) = (column[b.upper] as f64, column[b.lower] as f64);
+    match (a.is_nan(), c.is_nan()) {
+        (false, false) => Some(a + b.lower_weight * (c - a)),
+        (false, true) => Some(a),
+        (true, false) => Some(c),
+        (true, true) => None,
+    }
+}
+
+/// `N` components on the columns of `on` (its levels and sea) at a place and time: each
+/// column bracketed once for all of them, at each of the two times.
+#[inline(always)]
+fn sample_columns<const N: usize>(
+    on: &StaggeredComponent,
+    components: [&StaggeredComponent; N],
     cell: &CellWeights,
     time: (usize, usize, f64),
     depth_m: f64,
-) -> (Option<f64>, Option<f64>) {
+) -> [Option<f64>; N] {
     let (t0, t1, w1) = time;
-    let (nodes, nz) = (u.grid.node_count(), u.levels.levels());
-    let mut sums = [(0.0, 0.0); 2];
-    let mut hint = 0;
-    for (&node, &w) in cell.nodes.iter().zip(&cell.weights) {
-        let valid = u.valid_levels[node] as usize;
+    let nz = on.levels.levels();
+    let levels = (on.levels.at_time(t0), on.levels.at_time(t1));
+    let mut values0: [&[f32]; N] = [&[]; N];
+    let mut values1: [&[f32]; N] = [&[]; N];
+    for c in 0..N {
+        values0[c] = components[c].at_time(t0);
+        values1[c] = components[c].at_time(t1);
+    }
+    let (mut sum, mut weight) = ([0.0; N], [0.0; N]);
+    let mut hint = LAST_LEVEL.get();
+    for corner in 0..4 {
+        let (node, w) = (cell.nodes[corner], cell.weights[corner]);
+        let valid = on.valid_levels[node] as usize;
         if w == 0.0 || valid == 0 {
             continue;
         }
-        let at = |t: usize, hint: &mut usize| {
-            let b = u.levels.bracket(node, t, valid, depth_m, *hint);
-            *hint = b.lower;
-            let base = (t * nodes + node) * nz;
-            (u.pair_value(base, &b), v.pair_value(base, &b))
-        };
-        let (u0, v0) = at(t0, &mut hint);
-        let (u1, v1) = if w1 == 0.0 {
-            (u0, v0)
-        } else {
-            at(t1, &mut hint)
-        };
-        for (sum, pair) in sums.iter_mut().zip([(u0, u1), (v0, v1)]) {
-            let value = match pair {
-                (Some(a), Some(b)) => Some(a + w1 * (b - a)),
-                (a, b) => a.or(b),
-            };
-            if let Some(x) = value {
-                sum.0 += w * x;
-                sum.1 += w;
+        let (b0, b1) = levels::bracket_at_both(&levels, node, valid, depth_m, hint, w1 != 0.0);
+        hint = b1.lower;
+        let base = node * nz;
+        for c in 0..N {
+            // Data at all four levels nearly always: one check of the result for them all.
+            let (x0, x1) = (
+                lerp_pair(values0[c], base, &b0),
+                lerp_pair(values1[c], base, &b1),
+            );
+            let mut x = x0 + w1 * (x1 - x0);
+            if x.is_nan() {
+                let column = base..base + nz;
+                let (column0, column1) = (&values0[c][column.clone()], &values1[c][column]);
+                let value = if w1 == 0.0 {
+                    pair_value(column0, &b0)
+                } else {
+                    match (pair_value(column0, &b0), pair_value(column1, &b1)) {
+                        (Some(a), Some(b)) => Some(a + w1 * (b - a)),
+                        (a, b) => a.or(b),
+                    }
+                };
+                let Some(v) = value else {
+                    continue;
+                };
+                x = v;
             }
+            sum[c] += w * x;
+            weight[c] += w;
         }
     }
-    let done = |(s, w): (f64, f64)| (w > 1e-12).then(|| s / w);
-    (done(sums[0]), done(sums[1]))
+    LAST_LEVEL.set(hint);
+    let mut out = [None; N];
+    for c in 0..N {
+        out[c] = (weight[c] > 1e-12).then(|| sum[c] / weight[c]);
+    }
+    out
 }
 
 /// How the components relate to east and north.
@@ -263,8 +269,8 @@ impl CurvilinearCurrentField {
             }
         }
         // The adaptive step may stop at levels only where they are the same everywhere.
-        let uniform_levels = match (&u.levels, &v.levels) {
-            (LevelDepths::Uniform(a), LevelDepths::Uniform(b)) if a == b => a.clone(),
+        let uniform_levels = match (u.levels.uniform_m(), v.levels.uniform_m()) {
+            (Some(a), Some(b)) if a == b => a.to_vec(),
             _ => Vec::new(),
         };
         let turn = match &axes {
@@ -349,7 +355,8 @@ impl CurrentField for CurvilinearCurrentField {
         };
         let time = self.time_bracket(time_s);
         let (u, v) = if self.shared_columns {
-            sample_both(&self.u, &self.v, &cell_u, time, depth_m)
+            let [u, v] = sample_columns(&self.u, [&self.u, &self.v], &cell_u, time, depth_m);
+            (u, v)
         } else {
             (
                 self.u.sample(&cell_u, time, depth_m),
@@ -371,9 +378,10 @@ impl CurrentField for CurvilinearCurrentField {
                     c += w * self.turn[n].0;
                     s += w * self.turn[n].1;
                 }
-                let norm = c.hypot(s);
-                let (c, s) = if norm > 1e-12 {
-                    (c / norm, s / norm)
+                let norm2 = c * c + s * s;
+                let (c, s) = if norm2 > 1e-24 {
+                    let inv = 1.0 / norm2.sqrt();
+                    (c * inv, s * inv)
                 } else {
                     (1.0, 0.0)
                 };

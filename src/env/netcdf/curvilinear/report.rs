@@ -141,7 +141,7 @@ pub(super) fn report_on(
     // The levels themselves where they are the same everywhere.
     let depth_levels_m = match &east.vertical {
         super::VerticalKind::ZLevels | super::VerticalKind::Surface => {
-            match super::vertical::read_levels(
+            super::vertical::read_levels(
                 src,
                 dims,
                 &east.vertical,
@@ -150,10 +150,11 @@ pub(super) fn report_on(
                     i: (0, 0),
                 },
                 (0, 0),
-            )? {
-                (crate::env::grid::curvilinear::LevelDepths::Uniform(z), _) => z,
-                _ => Vec::new(),
-            }
+            )?
+            .0
+            .uniform_m()
+            .map(<[f64]>::to_vec)
+            .unwrap_or_default()
         }
         _ => Vec::new(),
     };

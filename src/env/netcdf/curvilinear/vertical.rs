@@ -151,7 +151,7 @@ pub(crate) fn read_levels(
     let levels = dims.levels();
     let nodes = box_.ny() * box_.nx();
     match kind {
-        VerticalKind::Surface => Ok((LevelDepths::Uniform(vec![0.0]), false)),
+        VerticalKind::Surface => Ok((LevelDepths::uniform(vec![0.0]), false)),
         VerticalKind::ZLevels => {
             let name = dims.level_name().unwrap_or_default();
             let (mut z, _) = super::super::read_axis(src, name, levels)?;
@@ -168,12 +168,12 @@ pub(crate) fn read_levels(
             if reversed {
                 z.reverse();
             }
-            Ok((LevelDepths::Uniform(z), reversed))
+            Ok((LevelDepths::uniform(z), reversed))
         }
         VerticalKind::CellDepths(var) => {
             let mut d = read_cells(src, var, box_, levels)?;
             d.iter_mut().for_each(|v| *v = v.abs());
-            Ok((LevelDepths::PerColumn { levels, depth_m: d }, false))
+            Ok((LevelDepths::per_column(levels, d), false))
         }
         VerticalKind::CellThicknesses(var) => {
             let e3 = read_cells(src, var, box_, levels)?;
@@ -189,7 +189,7 @@ pub(crate) fn read_levels(
                     top += t;
                 }
             }
-            Ok((LevelDepths::PerColumn { levels, depth_m: d }, false))
+            Ok((LevelDepths::per_column(levels, d), false))
         }
         VerticalKind::Roms(transform) => read_roms(src, dims, *transform, box_, times),
     }
