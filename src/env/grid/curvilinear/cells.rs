@@ -17,7 +17,7 @@ use crate::geo::{GeoPoint, wrap_lon_deg};
 pub enum CurvilinearError {
     #[error("a curvilinear grid needs at least 2 × 2 nodes; this one has {ny} × {nx}")]
     TooSmall { ny: usize, nx: usize },
-    #[error("'{name}' holds {got} values for a grid of {expected} nodes")]
+    #[error("'{name}' holds {got} values where the grid needs {expected}")]
     WrongLength {
         name: &'static str,
         expected: usize,

@@ -291,6 +291,33 @@ impl LevelDepths {
         }
     }
 
+    /// Whether these levels fit a grid of `nodes` nodes with `times` times: every column, and
+    /// the water depth and surface of every node at every time, present.
+    pub fn check_fits(&self, nodes: usize, times: usize) -> Result<(), super::CurvilinearError> {
+        let wrong = |name, expected, got| {
+            Err(super::CurvilinearError::WrongLength {
+                name,
+                expected,
+                got,
+            })
+        };
+        let columns = if self.stride == 0 { 1 } else { nodes };
+        if self.columns.len() != columns * self.levels {
+            return wrong("level depths", columns * self.levels, self.columns.len());
+        }
+        if let Kind::TerrainFollowing { h_m, zeta_m } = &self.kind {
+            if h_m.len() != nodes {
+                return wrong("water depth h", nodes, h_m.len());
+            }
+            if let Some(z) = zeta_m {
+                if z.len() != times * nodes {
+                    return wrong("free surface zeta", times * nodes, z.len());
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The depths, when they are the same in every column.
     pub fn uniform_m(&self) -> Option<&[f64]> {
         match &self.kind {

@@ -53,6 +53,7 @@ impl StaggeredComponent {
                 got: values.len(),
             });
         }
+        levels.check_fits(nodes, times)?;
         let valid_levels = (0..nodes)
             .map(|n| {
                 (0..nz)

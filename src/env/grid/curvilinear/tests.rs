@@ -146,3 +146,40 @@ fn land_corners_are_left_out_and_land_gives_zero() {
     let c = b.field.current_at(0.0, 5.0, GeoPoint::new(lat, lon));
     assert!(c.east_mps.is_finite() && c != Current::ZERO, "{c:?}");
 }
+
+#[test]
+fn levels_that_do_not_fit_the_grid_are_refused_with_what_is_missing() {
+    let grid = Arc::new(
+        CurvilinearGrid::new(2, 2, vec![43.0, 43.0, 43.1, 43.1], vec![8.0, 8.1, 8.0, 8.1]).unwrap(),
+    );
+    let values = vec![0.1f32; 2 * 2 * 4];
+    // Water depth for 3 nodes on a grid of 4.
+    let levels = LevelDepths::terrain_following(2, [1.0, 5.0].repeat(4), vec![50.0; 3], None);
+    let err = StaggeredComponent::new(grid.clone(), levels, 2, values.clone()).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "'water depth h' holds 3 values where the grid needs 4"
+    );
+    // ζ for one time of two.
+    let levels =
+        LevelDepths::terrain_following(2, [1.0, 5.0].repeat(4), vec![50.0; 4], Some(vec![0.1; 4]));
+    let err = StaggeredComponent::new(grid.clone(), levels, 2, values.clone()).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("'free surface zeta' holds 4 values where the grid needs 8"),
+        "{err}"
+    );
+    // Per-column depths for 3 columns.
+    let levels = LevelDepths::per_column(2, [1.0, 5.0].repeat(3));
+    let err = StaggeredComponent::new(grid.clone(), levels, 2, values.clone()).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("'level depths' holds 6 values where the grid needs 8"),
+        "{err}"
+    );
+    // What fits is taken, and samples.
+    let levels =
+        LevelDepths::terrain_following(2, [1.0, 5.0].repeat(4), vec![50.0; 4], Some(vec![0.1; 8]));
+    assert!(StaggeredComponent::new(grid.clone(), levels, 2, values.clone()).is_ok());
+    assert!(StaggeredComponent::new(grid, LevelDepths::uniform(vec![1.0, 5.0]), 2, values).is_ok());
+}
