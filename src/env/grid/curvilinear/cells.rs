@@ -136,22 +136,26 @@ impl CellShape {
     }
 
     /// The weights of `q` (longitude in the grid's reference turn, latitude) if it lies in
-    /// this cell, on a grid of `nx` nodes a row. `boxed`: first test the corners' box, which
-    /// spares the solve for most of a bin's candidates (not worth it for the last cell, which
-    /// nearly always holds the point).
+    /// this cell, on a grid of `nx` nodes a row. A candidate from the bins first has its
+    /// corners' box tested, which spares the solve for most of them. The thread's last cell
+    /// (`hint`, which nearly always holds the point) skips the box but takes only points
+    /// clearly inside: a point on an edge belongs to whichever cell the bins list first, so
+    /// that the weights do not depend on what the thread located before.
     #[inline(always)]
-    fn weights(&self, q: (f64, f64), nx: usize, boxed: bool) -> Option<CellWeights> {
+    fn weights(&self, q: (f64, f64), nx: usize, hint: bool) -> Option<CellWeights> {
         let q = if (q.0 - self.p00.0).abs() > 180.0 {
             (self.p00.0 + wrap_lon_deg(q.0 - self.p00.0), q.1)
         } else {
             q
         };
-        if boxed && (q.0 < self.lo.0 || q.0 > self.hi.0 || q.1 < self.lo.1 || q.1 > self.hi.1) {
+        if !hint && (q.0 < self.lo.0 || q.0 > self.hi.0 || q.1 < self.lo.1 || q.1 > self.hi.1) {
             return None;
         }
         let (s, t) = self.inverse(q)?;
-        const EDGE: f64 = 1e-9;
-        if !((-EDGE..=1.0 + EDGE).contains(&s) && (-EDGE..=1.0 + EDGE).contains(&t)) {
+        // Within 1e-9 of a cell counts as on it; the last cell needs a millionth inside it,
+        // beyond any other cell's claim.
+        let inset = if hint { 1e-6 } else { -1e-9 };
+        if !((inset..=1.0 - inset).contains(&s) && (inset..=1.0 - inset).contains(&t)) {
             return None;
         }
         let (s, t) = (s.clamp(0.0, 1.0), t.clamp(0.0, 1.0));
@@ -441,7 +445,7 @@ impl CurvilinearGrid {
         let nx = self.nx;
         let (id, shape) = LAST_CELL.with(|hints| hints[slot].get());
         if id == self.id {
-            if let Some(w) = shape.weights(q, nx, false) {
+            if let Some(w) = shape.weights(q, nx, true) {
                 return Some(w);
             }
         }
@@ -450,7 +454,7 @@ impl CurvilinearGrid {
             let Some(shape) = self.shape(cell) else {
                 continue;
             };
-            if let Some(w) = shape.weights(q, nx, true) {
+            if let Some(w) = shape.weights(q, nx, false) {
                 LAST_CELL.with(|hints| hints[slot].set((self.id, shape)));
                 return Some(w);
             }

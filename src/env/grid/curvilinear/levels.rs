@@ -61,8 +61,6 @@ pub struct LevelDepths {
     columns: Vec<[f32; 2]>,
     /// `(ζ, h/(h + ζ))` `[time][node]` for levels that move with the surface, else empty.
     surface: Vec<[f32; 2]>,
-    /// Nodes per time in `surface`.
-    surface_nodes: usize,
     kind: Kind,
 }
 
@@ -74,13 +72,13 @@ pub struct LevelBracket {
     pub lower_weight: f64,
 }
 
-/// The levels at one time index: what a sample searches, with the time resolved once.
+/// One column's levels at the two bracketing times of a sample: its searched depths down to
+/// the seabed and, per time, the `(ζ, h/(h + ζ))` pair that takes the glider's depth to them
+/// (`(0, 1)` where the levels do not move).
 #[derive(Debug, Clone, Copy)]
-pub struct LevelsAt<'a> {
-    columns: &'a [[f32; 2]],
-    stride: usize,
-    /// `(ζ, h/(h + ζ))` per node at this time; empty when the levels do not move.
-    surface: &'a [[f32; 2]],
+pub struct ColumnLevels<'a> {
+    levels: &'a [[f32; 2]],
+    surface: [[f32; 2]; 2],
 }
 
 /// Depths paired with the inverse gap to the next, per column of `levels`.
@@ -100,71 +98,80 @@ fn with_inverse_gaps(depth_m: &[f32], levels: usize) -> Vec<[f32; 2]> {
     out
 }
 
-/// Where a depth falls in one column at the two bracketing times, with the ends of one
-/// [`LevelsAt`] each; see [`bracket_at_both`].
-pub type TwoTimes<'a> = (LevelsAt<'a>, LevelsAt<'a>);
-
-/// The brackets of `depth_m` in the column of `node` at both times of `at` (the second only
-/// when `both`; otherwise it repeats the first). The pair of levels is nearly always the same
-/// at both times (the surface moves centimetres, the levels are metres apart): then it is
-/// checked once.
-#[inline(always)]
-pub fn bracket_at_both(
-    at: &TwoTimes<'_>,
-    node: usize,
-    valid: usize,
-    depth_m: f64,
-    hint: usize,
-    both: bool,
-) -> (LevelBracket, LevelBracket) {
-    let d0 = at.0.resting_depth(node, depth_m);
-    let d1 = if both {
-        at.1.resting_depth(node, depth_m)
-    } else {
-        d0
-    };
-    let start = node * at.0.stride;
-    let column = &at.0.columns[start..start + valid];
-    if let (Some(&[a, inv]), Some(&[b, _])) = (column.get(hint.wrapping_sub(1)), column.get(hint)) {
-        let (a, b) = (a as f64, b as f64);
-        if a <= d0 && d0 < b && a <= d1 && d1 < b {
-            let at = |d: f64| LevelBracket {
-                upper: hint - 1,
-                lower: hint,
-                lower_weight: (d - a) * inv as f64,
-            };
-            return (at(d0), at(d1));
-        }
-    }
-    let b0 = bracket_from(column, d0, hint);
-    let b1 = if both {
-        bracket_from(column, d1, b0.lower)
-    } else {
-        b0
-    };
-    (b0, b1)
+/// A bracket's lower-level weight as a line in the glider's depth, `offset + slope·depth`, and
+/// the depths over which a fresh search finds that bracket, `[from_m, to_m)`, drawn in a
+/// little from its ends so that rounding cannot put a depth outside it on the wrong side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WeightLine {
+    pub offset: f64,
+    pub slope: f64,
+    pub from_m: f64,
+    pub to_m: f64,
 }
 
-impl<'a> LevelsAt<'a> {
-    /// The depth sought in the column of `node`: the glider's, taken to the resting column
-    /// where the levels move with the surface.
+impl ColumnLevels<'_> {
+    /// The depth sought at time `k` (0 or 1): the glider's, taken to the resting column where
+    /// the levels move with the surface.
     #[inline(always)]
-    fn resting_depth(&self, node: usize, depth_m: f64) -> f64 {
-        match self.surface.get(node) {
-            Some(&[zeta, scale]) => (depth_m + zeta as f64) * scale as f64,
-            None => depth_m,
-        }
+    fn resting_depth(&self, k: usize, depth_m: f64) -> f64 {
+        let [zeta, scale] = self.surface[k];
+        (depth_m + zeta as f64) * scale as f64
     }
 
-    /// Where `depth_m` falls in the column of `node`, among its first `valid` levels (those
-    /// above the seabed), held at the ends. `hint` is where the last search found a
-    /// neighbouring column's bracket: tried first, as the four corners of a cell and the two
-    /// times nearly always share one.
-    #[inline(always)]
-    pub fn bracket(&self, node: usize, valid: usize, depth_m: f64, hint: usize) -> LevelBracket {
-        let depth = self.resting_depth(node, depth_m);
-        let start = node * self.stride;
-        bracket_from(&self.columns[start..start + valid], depth, hint)
+    /// The glider's depth at which, at time `k`, the column has its searched depth `level_m`.
+    fn glider_depth(&self, k: usize, level_m: f32) -> f64 {
+        let [zeta, scale] = self.surface[k];
+        level_m as f64 / scale as f64 - zeta as f64
+    }
+
+    /// Where `depth_m` falls at time `k`, held at the ends. `hint` is where a search last found
+    /// a bracket, in this column or a neighbouring one: tried first, as the next sample and
+    /// the other time nearly always share it. Any hint gives a fresh search's bracket.
+    #[inline]
+    pub fn bracket(&self, k: usize, depth_m: f64, hint: usize) -> LevelBracket {
+        bracket_from(self.levels, self.resting_depth(k, depth_m), hint)
+    }
+
+    /// The bracket `b` at time `k` as a line in the glider's depth, with the depths it holds
+    /// for (see [`WeightLine`]). It depends on the column and the bracket's levels alone, not
+    /// on the depth that found them.
+    pub fn weight_line(&self, k: usize, b: &LevelBracket) -> WeightLine {
+        // Far inside f32 levels' resolution, far beyond f64 rounding of a depth in the ocean
+        // (and nothing off an open end).
+        let inward = |x: f64| {
+            if x.is_finite() {
+                1e-9 * (1.0 + x.abs())
+            } else {
+                0.0
+            }
+        };
+        let column = self.levels;
+        let at = |k: usize| column.get(k).map_or(f32::NAN, |l| l[0]);
+        let (from_m, to_m, offset, slope) = if b.upper == b.lower {
+            // Held: above the top level (or a column of one), or below the deepest.
+            match (b.upper, column.len()) {
+                (_, 0 | 1) => (f64::NEG_INFINITY, f64::INFINITY, 0.0, 0.0),
+                (0, _) => (f64::NEG_INFINITY, self.glider_depth(k, at(0)), 0.0, 0.0),
+                _ => (self.glider_depth(k, at(b.upper)), f64::INFINITY, 0.0, 0.0),
+            }
+        } else {
+            // λ = ((d + ζ)·s − a)·inv.
+            let [a, inv] = column.get(b.upper).copied().unwrap_or([f32::NAN, 0.0]);
+            let [zeta, scale] = self.surface[k];
+            let (zeta, scale, inv) = (zeta as f64, scale as f64, inv as f64);
+            (
+                self.glider_depth(k, a),
+                self.glider_depth(k, at(b.lower)),
+                (zeta * scale - a as f64) * inv,
+                scale * inv,
+            )
+        };
+        WeightLine {
+            offset,
+            slope,
+            from_m: from_m + inward(from_m),
+            to_m: to_m - inward(to_m),
+        }
     }
 }
 
@@ -205,7 +212,8 @@ fn bracket_near(column: &[[f32; 2]], depth: f64, hint: usize) -> LevelBracket {
 
 fn bracket_search(column: &[[f32; 2]], depth: f64) -> LevelBracket {
     let n = column.len();
-    if n <= 1 || depth <= column[0][0] as f64 {
+    // Held above the top level only strictly above it, as the pair tests decide.
+    if n <= 1 || depth < column[0][0] as f64 {
         return LevelBracket {
             upper: 0,
             lower: 0,
@@ -241,7 +249,6 @@ impl LevelDepths {
             stride: 0,
             columns: with_inverse_gaps(&as_f32, depth_m.len()),
             surface: Vec::new(),
-            surface_nodes: 0,
             kind: Kind::Uniform(depth_m),
         }
     }
@@ -253,7 +260,6 @@ impl LevelDepths {
             stride: levels,
             columns: with_inverse_gaps(&depth_m, levels),
             surface: Vec::new(),
-            surface_nodes: 0,
             kind: Kind::PerColumn,
         }
     }
@@ -271,7 +277,8 @@ impl LevelDepths {
             z.iter()
                 .enumerate()
                 .map(|(k, &zeta)| {
-                    let h = h_m[k % nodes];
+                    // A missing water depth is refused by `check_fits`, not here.
+                    let h = h_m.get(k % nodes).copied().unwrap_or(f32::NAN);
                     let s = h / (h + zeta);
                     if s.is_finite() && s > 0.0 {
                         [zeta, s]
@@ -286,7 +293,6 @@ impl LevelDepths {
             stride: levels,
             columns: with_inverse_gaps(&resting_depth_m, levels),
             surface,
-            surface_nodes: h_m.len(),
             kind: Kind::TerrainFollowing { h_m, zeta_m },
         }
     }
@@ -357,19 +363,30 @@ impl LevelDepths {
         self.levels
     }
 
-    /// The levels at time index `time`, for searching many columns at that time.
+    /// The column of `node` down to its `valid` levels above the seabed, at the time indices
+    /// `times`.
     #[inline]
-    pub fn at_time(&self, time: usize) -> LevelsAt<'_> {
-        let n = self.surface_nodes;
-        LevelsAt {
-            columns: &self.columns,
-            stride: self.stride,
-            surface: self.surface.get(time * n..(time + 1) * n).unwrap_or(&[]),
-        }
+    pub fn column_at(&self, node: usize, valid: usize, times: (usize, usize)) -> ColumnLevels<'_> {
+        let start = node * self.stride;
+        let levels = self
+            .columns
+            .get(start..start + valid.min(self.levels))
+            .unwrap_or(&[]);
+        let surface = match &self.kind {
+            Kind::TerrainFollowing { h_m, .. } if !self.surface.is_empty() => {
+                let at = |t: usize| {
+                    let k = t * h_m.len() + node;
+                    self.surface.get(k).copied().unwrap_or([0.0, 1.0])
+                };
+                [at(times.0), at(times.1)]
+            }
+            _ => [[0.0, 1.0]; 2],
+        };
+        ColumnLevels { levels, surface }
     }
 
     /// Where `depth_m` falls in the column of `node` at time index `time`, among its first
-    /// `valid` levels (those above the seabed); see [`LevelsAt::bracket`].
+    /// `valid` levels (those above the seabed); see [`ColumnLevels::bracket`].
     pub fn bracket(
         &self,
         node: usize,
@@ -378,8 +395,8 @@ impl LevelDepths {
         depth_m: f64,
         hint: usize,
     ) -> LevelBracket {
-        self.at_time(time)
-            .bracket(node, valid.min(self.levels), depth_m, hint)
+        self.column_at(node, valid, (time, time))
+            .bracket(0, depth_m, hint)
     }
 
     /// The node depths of a column at a time index, shallowest first (for reports and tests).
@@ -465,57 +482,101 @@ mod tests {
         assert!((b.lower_weight - 0.5).abs() < 1e-6, "{b:?}");
     }
 
-    #[test]
-    fn any_hint_gives_the_bracket_a_fresh_search_gives() {
-        // Two columns of moving s-levels, the second shallower, with ζ at two times.
-        let levels = LevelDepths::terrain_following(
+    /// Two columns of moving s-levels, the second shallower, with ζ at two times.
+    fn moving_columns() -> LevelDepths {
+        LevelDepths::terrain_following(
             5,
             vec![1.0, 4.0, 10.0, 25.0, 60.0, 0.5, 2.0, 5.0, 12.0, 30.0],
             vec![70.0, 35.0],
             Some(vec![0.0, -0.2, 0.6, 0.4]),
-        );
-        let times = (levels.at_time(0), levels.at_time(1));
-        let fresh = |at: &LevelsAt, node: usize, valid: usize, d: f64| {
-            let depth = at.resting_depth(node, d);
-            bracket_search(&at.columns[node * 5..node * 5 + valid], depth)
-        };
+        )
+    }
+
+    fn same(a: &LevelBracket, b: &LevelBracket) -> bool {
+        (a.upper, a.lower) == (b.upper, b.lower) && (a.lower_weight - b.lower_weight).abs() < 1e-12
+    }
+
+    #[test]
+    fn any_hint_gives_the_bracket_a_fresh_search_gives() {
+        let levels = moving_columns();
         let mut checked = 0;
         for node in 0..2 {
             for valid in [1, 3, 5] {
-                let column = levels.column_m(node, 1);
+                let column = levels.column_at(node, valid, (0, 1));
                 let mut depths = vec![-1.0, 0.0, 0.7, 3.9, 11.0, 26.0, 59.0, 80.0, f64::NAN];
-                depths.extend(&column);
+                depths.extend(levels.column_m(node, 1));
                 for &d in &depths {
-                    let want = (
-                        fresh(&times.0, node, valid, d),
-                        fresh(&times.1, node, valid, d),
-                    );
-                    for hint in 0..9 {
-                        for both in [true, false] {
-                            let got = bracket_at_both(&times, node, valid, d, hint, both);
-                            let want = if both { want } else { (want.0, want.0) };
-                            let same = |a: LevelBracket, b: LevelBracket| {
-                                (a.upper, a.lower) == (b.upper, b.lower)
-                                    && (a.lower_weight - b.lower_weight).abs() < 1e-12
-                            };
+                    for k in 0..2 {
+                        let want = bracket_search(column.levels, column.resting_depth(k, d));
+                        for hint in 0..9 {
+                            let got = column.bracket(k, d, hint);
                             assert!(
-                                same(got.0, want.0) && same(got.1, want.1),
-                                "node {node}, {valid} levels, {d} m, hint {hint}: {got:?} vs {want:?}"
+                                same(&got, &want),
+                                "node {node}, {valid} levels, {d} m, time {k}, hint {hint}: \
+                                 {got:?} vs {want:?}"
                             );
-                            assert_eq!(got.0, times.0.bracket(node, valid, d, hint));
                             checked += 1;
                         }
                     }
                 }
             }
         }
-        assert_eq!(checked, 2 * 3 * 14 * 9 * 2);
+        assert_eq!(checked, 2 * 3 * 14 * 2 * 9);
+        // Exactly on a level, the hint's pair and a search agree: the top level is held only
+        // above it.
+        let still = LevelDepths::per_column(3, vec![2.0, 10.0, 30.0]);
+        let column = still.column_at(0, 3, (0, 0));
+        for d in [2.0, 10.0, 30.0] {
+            for hint in 0..4 {
+                let (got, want) = (column.bracket(0, d, hint), bracket_search(column.levels, d));
+                assert_eq!(got, want, "{d} m, hint {hint}");
+            }
+        }
         // Inside, the weights are those of the moved levels: half way between levels 2 and 3
         // at time 1 in the first column.
         let column = levels.column_m(0, 1);
-        let b = times.1.bracket(0, 5, 0.5 * (column[2] + column[3]), 3);
+        let b = levels.bracket(0, 1, 5, 0.5 * (column[2] + column[3]), 3);
         assert_eq!((b.upper, b.lower), (2, 3));
         assert!((b.lower_weight - 0.5).abs() < 1e-6, "{b:?}");
+    }
+
+    #[test]
+    fn a_brackets_weight_line_is_its_weight_over_exactly_the_depths_it_holds_for() {
+        let levels = moving_columns();
+        let mut edges = 0;
+        for node in 0..2 {
+            for valid in [1, 3, 5] {
+                let column = levels.column_at(node, valid, (0, 1));
+                for k in 0..2 {
+                    // Every 5 cm from above the surface to below the deepest level.
+                    for step in -40..1400 {
+                        let d = step as f64 * 0.05;
+                        let b = column.bracket(k, d, 0);
+                        let line = column.weight_line(k, &b);
+                        let weight = line.offset + line.slope * d;
+                        assert!(
+                            (weight - b.lower_weight).abs() < 1e-9,
+                            "node {node}, {valid} levels, time {k}, {d} m: {line:?} vs {b:?}"
+                        );
+                        let inside = line.from_m <= d && d < line.to_m;
+                        let margin = (d - line.from_m).abs().min((d - line.to_m).abs());
+                        assert!(inside || margin < 1e-6, "{d} m outside {line:?}");
+                        // At its ends the same bracket; a micrometre beyond them another.
+                        for (edge, beyond) in [(line.from_m, -1e-6), (line.to_m, 1e-6)] {
+                            if edge.is_finite() {
+                                let at_edge = if beyond < 0.0 { edge } else { edge - 1e-12 };
+                                let there = column.bracket(k, at_edge, 0);
+                                assert_eq!((there.upper, there.lower), (b.upper, b.lower));
+                                let other = column.bracket(k, edge + beyond, 0);
+                                assert_ne!((other.upper, other.lower), (b.upper, b.lower));
+                                edges += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(edges > 4000, "{edges}");
     }
 
     #[test]

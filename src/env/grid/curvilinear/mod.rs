@@ -12,16 +12,21 @@
 //! grid.
 
 pub mod cells;
+mod columns;
 pub mod levels;
 
 pub use cells::{CellWeights, CurvilinearError, CurvilinearGrid};
-pub use levels::{LevelBracket, LevelDepths, LevelsAt, RomsTransform};
+pub use levels::{ColumnLevels, LevelBracket, LevelDepths, RomsTransform, WeightLine};
 
 use super::Axis;
 use crate::env::{Current, CurrentField};
 use crate::geo::GeoPoint;
+use columns::sample_both;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+
+/// Components get distinct ids for the per-thread column lines ([`columns`]).
+static NEXT_COMPONENT_ID: AtomicUsize = AtomicUsize::new(1);
 
 /// One velocity component on its own grid: values by column, NaN where masked.
 #[derive(Debug, Clone)]
@@ -33,6 +38,8 @@ pub struct StaggeredComponent {
     valid_levels: Vec<u16>,
     /// Nodes × levels: the values of one time.
     values_per_time: usize,
+    /// Tells this component's column lines in a thread's cache from others'.
+    id: usize,
 }
 
 impl StaggeredComponent {
@@ -78,6 +85,7 @@ impl StaggeredComponent {
             values: by_column,
             valid_levels,
             values_per_time: nodes * nz,
+            id: NEXT_COMPONENT_ID.fetch_add(1, Ordering::Relaxed),
         })
     }
 
@@ -116,105 +124,6 @@ impl StaggeredComponent {
         let n = self.values_per_time;
         &self.values[time * n..(time + 1) * n]
     }
-
-    /// The component at a place (its cell on this grid) and time: the corners at sea weighed,
-    /// `None` when none is.
-    #[inline]
-    fn sample(&self, cell: &CellWeights, time: (usize, usize, f64), depth_m: f64) -> Option<f64> {
-        let [x] = sample_columns(self, [self], cell, time, depth_m);
-        x
-    }
-}
-
-thread_local! {
-    /// The level a thread's last sample found: a glider's next sample is at nearly the same
-    /// depth, so its first column is searched from there (any value is safe: a hint is
-    /// checked before it is used).
-    static LAST_LEVEL: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-
-/// A level pair's value in the column at `base`, linear between them (NaN if either has no
-/// data).
-#[inline(always)]
-fn lerp_pair(values: &[f32], base: usize, b: &LevelBracket) -> f64 {
-    let (a, c) = (values[base + b.upper] as f64, values[base + b.lower] as f64);
-    a + b.lower_weight * (c - a)
-}
-
-/// A level pair's value in one column: linear between them, or the one with data.
-fn pair_value(column: &[f32], b: &LevelBracket) -> Option<f64> {
-    let (a, c) = (column[b.upper] as f64, column[b.lower] as f64);
-    match (a.is_nan(), c.is_nan()) {
-        (false, false) => Some(a + b.lower_weight * (c - a)),
-        (false, true) => Some(a),
-        (true, false) => Some(c),
-        (true, true) => None,
-    }
-}
-
-/// `N` components on the columns of `on` (its levels and sea) at a place and time: each
-/// column bracketed once for all of them, at each of the two times.
-#[inline(always)]
-fn sample_columns<const N: usize>(
-    on: &StaggeredComponent,
-    components: [&StaggeredComponent; N],
-    cell: &CellWeights,
-    time: (usize, usize, f64),
-    depth_m: f64,
-) -> [Option<f64>; N] {
-    let (t0, t1, w1) = time;
-    let nz = on.levels.levels();
-    let levels = (on.levels.at_time(t0), on.levels.at_time(t1));
-    let mut values0: [&[f32]; N] = [&[]; N];
-    let mut values1: [&[f32]; N] = [&[]; N];
-    for c in 0..N {
-        values0[c] = components[c].at_time(t0);
-        values1[c] = components[c].at_time(t1);
-    }
-    let (mut sum, mut weight) = ([0.0; N], [0.0; N]);
-    let mut hint = LAST_LEVEL.get();
-    for corner in 0..4 {
-        let (node, w) = (cell.nodes[corner], cell.weights[corner]);
-        let valid = on.valid_levels[node] as usize;
-        if w == 0.0 || valid == 0 {
-            continue;
-        }
-        let (b0, b1) = levels::bracket_at_both(&levels, node, valid, depth_m, hint, w1 != 0.0);
-        hint = b1.lower;
-        let base = node * nz;
-        for c in 0..N {
-            // Data at all four levels nearly always: one check of the result for them all.
-            let (x0, x1) = (
-                lerp_pair(values0[c], base, &b0),
-                lerp_pair(values1[c], base, &b1),
-            );
-            let mut x = x0 + w1 * (x1 - x0);
-            if x.is_nan() {
-                let column = base..base + nz;
-                let (column0, column1) = (&values0[c][column.clone()], &values1[c][column]);
-                let value = if w1 == 0.0 {
-                    pair_value(column0, &b0)
-                } else {
-                    match (pair_value(column0, &b0), pair_value(column1, &b1)) {
-                        (Some(a), Some(b)) => Some(a + w1 * (b - a)),
-                        (a, b) => a.or(b),
-                    }
-                };
-                let Some(v) = value else {
-                    continue;
-                };
-                x = v;
-            }
-            sum[c] += w * x;
-            weight[c] += w;
-        }
-    }
-    LAST_LEVEL.set(hint);
-    let mut out = [None; N];
-    for c in 0..N {
-        out[c] = (weight[c] > 1e-12).then(|| sum[c] / weight[c]);
-    }
-    out
 }
 
 /// How the components relate to east and north.
@@ -355,15 +264,8 @@ impl CurrentField for CurvilinearCurrentField {
             }
         };
         let time = self.time_bracket(time_s);
-        let (u, v) = if self.shared_columns {
-            let [u, v] = sample_columns(&self.u, [&self.u, &self.v], &cell_u, time, depth_m);
-            (u, v)
-        } else {
-            (
-                self.u.sample(&cell_u, time, depth_m),
-                self.v.sample(&cell_v, time, depth_m),
-            )
-        };
+        let cells = (&cell_u, &cell_v);
+        let (u, v) = sample_both(&self.u, &self.v, self.shared_columns, cells, time, depth_m);
         let (Some(u), Some(v)) = (u, v) else {
             return self.zero();
         };

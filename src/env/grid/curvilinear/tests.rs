@@ -183,3 +183,95 @@ fn levels_that_do_not_fit_the_grid_are_refused_with_what_is_missing() {
     assert!(StaggeredComponent::new(grid.clone(), levels, 2, values.clone()).is_ok());
     assert!(StaggeredComponent::new(grid, LevelDepths::uniform(vec![1.0, 5.0]), 2, values).is_ok());
 }
+
+#[test]
+fn a_sample_does_not_depend_on_what_the_thread_sampled_before() {
+    let times = [0.0, 3600.0, 7200.0];
+    let field = build(&times).field;
+    let other = build_masked(&times, 4).field;
+    // A saw-tooth through every level across a few cells, at times between and on the
+    // snapshots, and at the depths of the levels themselves.
+    let mut samples = Vec::new();
+    for k in 0..400 {
+        let f = k as f64;
+        let (lat, lon) = rho(2.0 + 0.011 * f, 2.5 + 0.013 * f);
+        let depth = 140.0 * (1.0 - ((f / 37.0).fract() * 2.0 - 1.0).abs()) - 5.0;
+        samples.push((f * 17.0, depth, GeoPoint::new(lat, lon)));
+    }
+    for (t, time_s) in times.iter().enumerate() {
+        for node in [13, 14, 40] {
+            let p = field.u().grid().node(node).unwrap();
+            for d in field.u().column_depths_m(node, t) {
+                samples.push((*time_s, d, p));
+            }
+        }
+    }
+    let bits = |c: Current| (c.east_mps.to_bits(), c.north_mps.to_bits());
+    let in_order: Vec<_> = std::thread::scope(|s| {
+        s.spawn(|| {
+            samples
+                .iter()
+                .map(|&(t, d, p)| bits(field.current_at(t, d, p)))
+                .collect()
+        })
+        .join()
+        .unwrap()
+    });
+    // Backwards, with another field sampled in between on the same thread.
+    let backwards: Vec<_> = std::thread::scope(|s| {
+        s.spawn(|| {
+            let mut out: Vec<_> = samples
+                .iter()
+                .rev()
+                .map(|&(t, d, p)| {
+                    other.current_at(t, d + 3.0, p);
+                    bits(field.current_at(t, d, p))
+                })
+                .collect();
+            out.reverse();
+            out
+        })
+        .join()
+        .unwrap()
+    });
+    // Each sample on a thread of its own, with nothing before it.
+    let alone: Vec<_> = samples
+        .chunks(1)
+        .map(|one| {
+            let (t, d, p) = one[0];
+            std::thread::scope(|s| s.spawn(|| bits(field.current_at(t, d, p))).join().unwrap())
+        })
+        .collect();
+    // 400 along the track, 6 levels of 3 columns at 3 times.
+    assert_eq!((samples.len(), in_order.len()), (454, 454));
+    for (k, s) in samples.iter().enumerate() {
+        assert_eq!(
+            in_order[k], alone[k],
+            "sample {k} {s:?}, in order and alone"
+        );
+        assert_eq!(
+            backwards[k], alone[k],
+            "sample {k} {s:?}, backwards and alone"
+        );
+    }
+    assert!(in_order.iter().any(|&b| b != bits(Current::ZERO)));
+    // No depth is sought as above the surface.
+    let (t, _, p) = samples[3];
+    let above = bits(field.current_at(t, -50.0, p));
+    assert_eq!(bits(field.current_at(t, f64::NAN, p)), above);
+    assert_ne!(bits(field.current_at(t, 60.0, p)), above);
+}
+
+#[test]
+fn a_moving_surface_without_water_depth_is_refused() {
+    let grid = Arc::new(
+        CurvilinearGrid::new(2, 2, vec![43.0, 43.0, 43.1, 43.1], vec![8.0, 8.1, 8.0, 8.1]).unwrap(),
+    );
+    let levels =
+        LevelDepths::terrain_following(2, [1.0, 5.0].repeat(4), Vec::new(), Some(vec![0.1; 8]));
+    let err = StaggeredComponent::new(grid, levels, 2, vec![0.1f32; 16]).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "'water depth h' holds 0 values where the grid needs 4"
+    );
+}
