@@ -179,16 +179,23 @@ impl ColumnLevels<'_> {
 /// range).
 #[inline(always)]
 fn bracket_from(column: &[[f32; 2]], depth: f64, hint: usize) -> LevelBracket {
-    if let (Some(&[a, inv]), Some(&[b, _])) = (column.get(hint.wrapping_sub(1)), column.get(hint)) {
+    if let (Some(&[a, _]), Some(&[b, _])) = (column.get(hint.wrapping_sub(1)), column.get(hint)) {
         if a as f64 <= depth && depth < b as f64 {
-            return LevelBracket {
-                upper: hint - 1,
-                lower: hint,
-                lower_weight: (depth - a as f64) * inv as f64,
-            };
+            return pair_above(column, hint, depth);
         }
     }
     bracket_near(column, depth, hint)
+}
+
+/// The bracket of `depth` between level `lower` and the one above it.
+#[inline(always)]
+fn pair_above(column: &[[f32; 2]], lower: usize, depth: f64) -> LevelBracket {
+    let [a, inv] = column[lower - 1];
+    LevelBracket {
+        upper: lower - 1,
+        lower,
+        lower_weight: (depth - a as f64) * inv as f64,
+    }
 }
 
 /// The pair above or below the hint's (a neighbouring column's levels are rarely more than one
@@ -202,12 +209,7 @@ fn bracket_near(column: &[[f32; 2]], depth: f64, hint: usize) -> LevelBracket {
     } else {
         return bracket_search(column, depth);
     };
-    let [a, inv] = column[lower - 1];
-    LevelBracket {
-        upper: lower - 1,
-        lower,
-        lower_weight: (depth - a as f64) * inv as f64,
-    }
+    pair_above(column, lower, depth)
 }
 
 fn bracket_search(column: &[[f32; 2]], depth: f64) -> LevelBracket {
@@ -232,12 +234,7 @@ fn bracket_search(column: &[[f32; 2]], depth: f64) -> LevelBracket {
     let lower = column
         .partition_point(|l| l[0] as f64 <= depth)
         .clamp(1, n - 1);
-    let [a, inv] = column[lower - 1];
-    LevelBracket {
-        upper: lower - 1,
-        lower,
-        lower_weight: (depth - a as f64) * inv as f64,
-    }
+    pair_above(column, lower, depth)
 }
 
 impl LevelDepths {

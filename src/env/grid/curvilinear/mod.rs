@@ -16,7 +16,7 @@ mod columns;
 pub mod levels;
 
 pub use cells::{CellWeights, CurvilinearError, CurvilinearGrid};
-pub use levels::{ColumnLevels, LevelBracket, LevelDepths, RomsTransform, WeightLine};
+pub use levels::{LevelBracket, LevelDepths, RomsTransform};
 
 use super::Axis;
 use crate::env::{Current, CurrentField};
@@ -36,8 +36,6 @@ pub struct StaggeredComponent {
     values: Vec<f32>,
     /// Per node, how many levels from the top hold data (0 on land).
     valid_levels: Vec<u16>,
-    /// Nodes × levels: the values of one time.
-    values_per_time: usize,
     /// Tells this component's column lines in a thread's cache from others'.
     id: usize,
 }
@@ -84,7 +82,6 @@ impl StaggeredComponent {
             levels,
             values: by_column,
             valid_levels,
-            values_per_time: nodes * nz,
             id: NEXT_COMPONENT_ID.fetch_add(1, Ordering::Relaxed),
         })
     }
@@ -121,7 +118,7 @@ impl StaggeredComponent {
     /// The values at time index `time`, `[node][level]`.
     #[inline(always)]
     fn at_time(&self, time: usize) -> &[f32] {
-        let n = self.values_per_time;
+        let n = self.grid.node_count() * self.levels.levels();
         &self.values[time * n..(time + 1) * n]
     }
 }
